@@ -1,0 +1,10 @@
+"""freeflyer: dynamics and control of free-flying space robots with several manipulators.
+
+Implements Papadopoulos & Moosavian (barycentric-vector dynamics, MB1/MB2/TJ
+control, chase and capture) and Umetani & Yoshida (generalized Jacobian, RMRC).
+"""
+from .description import RobotDescription, load_description, parse_robot
+from .robot import Robot, builtin_robot_names, load_robot
+
+__all__ = ["Robot", "RobotDescription", "load_robot", "load_description", "parse_robot", "builtin_robot_names"]
+__version__ = "0.1.0"

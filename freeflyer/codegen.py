@@ -1,0 +1,114 @@
+"""C code from the symbolic model, compiled once and called through ctypes.
+
+The same generated source is what the FMU builder compiles (``fmu/``), so the
+Python simulator and the FMU evaluate one derivation.
+
+Compiled libraries are cached by the SHA-256 of their source in
+``$FREEFLYER_CACHE_DIR`` (default ``~/.cache/freeflyer``).  Without a C
+compiler, evaluation falls back to CasADi's own virtual machine.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["generate_source", "compile_functions", "CompiledFunction", "find_c_compiler", "cache_dir"]
+
+_CFLAGS = ["-O2", "-fPIC", "-shared", "-fno-math-errno"]
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("FREEFLYER_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "freeflyer")
+    return Path(root)
+
+
+def find_c_compiler() -> str | None:
+    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def generate_source(functions: dict[str, ca.Function], prefix: str) -> str:
+    """C source of ``functions``; each symbol is ``<prefix>_<name>``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(f"{prefix}.c", {"with_header": False})
+        for name, fn in functions.items():
+            cg.add(densified(fn, f"{prefix}_{name}"))
+        cg.generate(tmp + os.sep)
+        return Path(tmp, f"{prefix}.c").read_text()
+
+
+def densified(fn: ca.Function, name: str) -> ca.Function:
+    """Same function under ``name`` with dense outputs, so C buffers hold full matrices."""
+    ins = fn.sx_in()
+    outs = fn.call(ins)
+    return ca.Function(name, ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
+
+
+def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff") -> dict[str, "CompiledFunction"] | None:
+    """Compile ``functions`` to a shared library and wrap each; None without a compiler."""
+    cc = find_c_compiler()
+    if cc is None:
+        return None
+    source = generate_source(functions, prefix)
+    digest = hashlib.sha256((source + " ".join(_CFLAGS)).encode()).hexdigest()[:20]
+    lib_path = cache_dir() / f"{prefix}_{digest}.so"
+    if not lib_path.exists():
+        lib_path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=lib_path.parent) as tmp:
+            src = Path(tmp, f"{prefix}.c")
+            src.write_text(source)
+            out = Path(tmp, "lib.so")
+            proc = subprocess.run([cc, *_CFLAGS, str(src), "-o", str(out), "-lm"],
+                                  capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise RuntimeError(f"C compilation of the model failed: {proc.stderr.strip().splitlines()[:3]}")
+            os.replace(out, lib_path)  # atomic: concurrent workers never load a partial library
+    lib = ctypes.CDLL(str(lib_path))
+    return {name: CompiledFunction(lib, f"{prefix}_{name}", fn) for name, fn in functions.items()}
+
+
+class CompiledFunction:
+    """Callable over a CasADi-generated C function with dense numpy in and out.
+
+    Input buffers are allocated once; a call copies the arguments in, runs the
+    C code and returns fresh output arrays (column-major reshaped like CasADi).
+    """
+
+    def __init__(self, lib: ctypes.CDLL, symbol: str, fn: ca.Function):
+        self.name = symbol
+        self._fn = getattr(lib, symbol)
+        self._fn.restype = ctypes.c_int
+        work = getattr(lib, f"{symbol}_work")
+        sz = [ctypes.c_longlong() for _ in range(4)]
+        work.argtypes = [ctypes.POINTER(ctypes.c_longlong)] * 4
+        work(*[ctypes.byref(s) for s in sz])
+        n_arg, n_res, n_iw, n_w = (max(int(s.value), 1) for s in sz)
+        self.in_shapes = [(fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
+        self.out_shapes = [(fn.size1_out(i), fn.size2_out(i)) for i in range(fn.n_out())]
+        self._inputs = [np.zeros(r * c) for r, c in self.in_shapes]
+        self._outputs = [np.zeros(r * c) for r, c in self.out_shapes]
+        self._arg = (ctypes.c_void_p * n_arg)(*[a.ctypes.data for a in self._inputs], *([None] * (n_arg - len(self._inputs))))
+        self._res = (ctypes.c_void_p * n_res)(*[o.ctypes.data for o in self._outputs], *([None] * (n_res - len(self._outputs))))
+        self._iw = (ctypes.c_longlong * n_iw)()
+        self._w = (ctypes.c_double * n_w)()
+        self._args = (self._arg, self._res, self._iw, self._w, ctypes.c_int(0))
+
+    def __call__(self, *args):
+        for buf, a in zip(self._inputs, args):
+            buf[:] = a if np.ndim(a) < 2 else np.asarray(a).ravel(order="F")
+        self._fn(*self._args)
+        outs = []
+        for o, (r, c) in zip(self._outputs, self.out_shapes):
+            outs.append(o.reshape((c, r)).T.copy() if c > 1 else o.copy())
+        return outs[0] if len(outs) == 1 else outs

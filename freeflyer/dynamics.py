@@ -1,0 +1,316 @@
+"""The free-flyer's equations of motion, derived once, symbolically (CasADi SX).
+
+Everything here is built from :func:`freeflyer.kinematics.body_kinematics`:
+
+* kinetic energy T = T0 + T1, P&M Eq. (8), giving H (Eq. 9),
+* the quasi-Lagrangian nonlinear terms C (Eq. 10),
+* the actuator Jacobian J_Q and Q = J_Q^T u (Eq. 14),
+* the Euler-angle form H_delta, C_delta, Q_delta (Eq. 15-19),
+* momenta (U&Y Eq. 2-3), the extended Jacobian, the inertia matrices and the
+  generalized Jacobian J* (U&Y Eq. 15-20).
+
+The resulting :class:`casadi.Function` objects are evaluated directly or
+emitted as C (:mod:`freeflyer.codegen`) for fast evaluation and for the FMU;
+no second copy of the dynamics exists anywhere.
+
+Coordinates
+-----------
+planar : ``q = v-integral = (x_cm, y_cm, theta0, theta)``  (P&M Eq. 38), ``v = q_dot``
+spatial: ``q = (r_cm_I (3), quat0 (x, y, z, w), theta)``, ``v = (r_cm_dot_I, omega0_B, theta_dot)`` (Eq. 9)
+actuators ``u = (f_B, n_B, tau)`` (Eq. 14): thruster force and torque in the spacecraft frame at
+its CM, then joint torques.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .description import RobotDescription
+from .kinematics import body_kinematics
+from .rotations import euler_rate_matrix, euler_to_matrix, quat_rate, quat_to_matrix, rot_z, skew
+
+__all__ = ["Layout", "derive_functions", "cholesky_solve"]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Sizes of the state and input vectors of one robot."""
+
+    planar: bool
+    n_joints: int
+
+    @property
+    def n_trans(self) -> int:
+        return 2 if self.planar else 3
+
+    @property
+    def n_rot(self) -> int:
+        return 1 if self.planar else 3
+
+    @property
+    def nq(self) -> int:
+        return (3 if self.planar else 7) + self.n_joints
+
+    @property
+    def nv(self) -> int:
+        return self.n_trans + self.n_rot + self.n_joints
+
+    @property
+    def nu(self) -> int:
+        return self.nv
+
+
+def cholesky_solve(A: ca.SX, b: ca.SX) -> ca.SX:
+    """Solve A x = b for a symmetric positive definite SX matrix by an unrolled
+    Cholesky factorisation (no pivoting needed; keeps the generated C small)."""
+    n = A.shape[0]
+    L = [[None] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1):
+            s = A[i, j]
+            for k in range(j):
+                s = s - L[i][k] * L[j][k]
+            L[i][j] = ca.sqrt(s) if i == j else s / L[j][j]
+    y = [None] * n
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s = s - L[i][k] * y[k]
+        y[i] = s / L[i][i]
+    x = [None] * n
+    for i in reversed(range(n)):
+        s = y[i]
+        for k in range(i + 1, n):
+            s = s - L[k][i] * x[k]
+        x[i] = s / L[i][i]
+    return ca.vertcat(*x)
+
+
+class _Core:
+    """The model in terms of (T0, theta, r_cm_dot_I, omega0_B, theta_dot)."""
+
+    def __init__(self, desc: RobotDescription):
+        self.desc = desc
+        self.lay = Layout(desc.planar, desc.n_joints)
+        K = desc.n_joints
+        self.theta = ca.SX.sym("theta", K)
+        self.theta_dot = ca.SX.sym("theta_dot", K)
+        self.omega = ca.SX.sym("omega", self.lay.n_rot)
+        self.omega3 = ca.vertcat(0, 0, self.omega) if desc.planar else self.omega
+        self.w = ca.vertcat(self.omega, self.theta_dot)  # relative-motion velocities
+        self.kin = body_kinematics(desc, self.theta)
+        self.M = desc.total_mass
+        self._build_body_velocities()
+        self._build_mass_matrix()
+
+    # P&M Eq. (5)-(7): CM velocities relative to the system CM and body rates,
+    # in spacecraft-frame components.
+    def _point_velocity(self, r_B):
+        return ca.cross(self.omega3, r_B) + ca.jacobian(r_B, self.theta) @ self.theta_dot
+
+    def _body_rate(self, body):
+        rate = self.omega3
+        for j in self.kin.chain[body]:
+            rate = rate + self.kin.z_axes[j] * self.theta_dot[j]
+        return rate
+
+    def _build_body_velocities(self):
+        self.v_C = [self._point_velocity(r) for r in self.kin.r_C]
+        self.omega_b = [self._body_rate(b) for b in range(len(self.kin.r_C))]
+        bodies = [self.desc.spacecraft] + self.desc.links
+        self.masses = [b.mass for b in bodies]
+        self.I_B = [R @ ca.DM(b.inertia) @ R.T for R, b in zip(self.kin.R_0b, bodies)]
+
+    def _build_mass_matrix(self):
+        """H_r(theta) from T1 of P&M Eq. (8c) written as w^T H_r w / 2."""
+        n = self.w.shape[0]
+        H = ca.SX.zeros(n, n)
+        for m, v, om, I in zip(self.masses, self.v_C, self.omega_b, self.I_B):
+            Jv = ca.jacobian(v, self.w)
+            Jw = ca.jacobian(om, self.w)
+            H = H + m * (Jv.T @ Jv) + Jw.T @ I @ Jw
+        self.H_r = H
+        self.p_w = H @ self.w  # generalized momenta of the relative motion
+        self.T1 = 0.5 * ca.dot(self.w, self.p_w)
+
+    def mass_matrix(self):
+        """H of P&M Eq. (9): blkdiag(M 1, H_r(theta)) -- the CM block decouples (Eq. 1)."""
+        nt = self.lay.n_trans
+        n = self.lay.nv
+        H = ca.SX.zeros(n, n)
+        H[:nt, :nt] = self.M * ca.SX.eye(nt)
+        H[nt:, nt:] = self.H_r
+        return H
+
+    def nonlinear_terms(self):
+        """C of P&M Eq. (10), quasi-Lagrangian (Meirovitch): for the body-frame
+        rate, d/dt(dT/d omega) + omega x dT/d omega; for the joints,
+        d/dt(dT/d theta_dot) - dT/d theta; the velocity-dependent parts of both."""
+        nr = self.lay.n_rot
+        p_dot_vel = ca.jacobian(self.p_w, self.theta) @ self.theta_dot
+        C_rot = p_dot_vel[:nr]
+        if not self.lay.planar:
+            C_rot = C_rot + ca.cross(self.omega3, self.p_w[:nr])
+        C_joint = p_dot_vel[nr:] - ca.gradient(self.T1, self.theta)
+        return ca.vertcat(ca.SX.zeros(self.lay.n_trans), C_rot, C_joint)
+
+    def actuator_jacobian(self, T0, r_cm_dot):
+        """J_Q of P&M Eq. (14): maps v to (spacecraft-CM velocity in the spacecraft
+        frame, omega0_B, theta_dot), the points and rates where u acts (Eq. 12-13)."""
+        nt = self.lay.n_trans
+        v0_B = T0.T @ ca.vertcat(r_cm_dot, 0)[:3] if self.lay.planar else T0.T @ r_cm_dot
+        v0_B = v0_B + self.v_C[0]
+        outputs = ca.vertcat(v0_B[:nt], self.omega, self.theta_dot)
+        inputs = ca.vertcat(r_cm_dot, self.w)
+        return ca.jacobian(outputs, inputs)
+
+    def angular_momentum_B(self):
+        """Angular momentum about the system CM, spacecraft frame, U&Y Eq. (3)."""
+        L = ca.SX.zeros(3)
+        for m, r, v, om, I in zip(self.masses, self.kin.r_C, self.v_C, self.omega_b, self.I_B):
+            L = L + I @ om + m * ca.cross(r, v)
+        return L
+
+    def ee_velocity_jacobian(self, e, T0):
+        """Eq. (12)-(13): rows (linear velocity, angular velocity) of end effector
+        ``e``, inertial; columns the relative velocities w = (omega0_B, theta_dot)."""
+        r = self.kin.r_ee[e]
+        vel = T0 @ self._point_velocity(r)
+        rate = T0 @ self._body_rate(self.kin.ee_body[e])
+        return ca.jacobian(ca.vertcat(vel, rate), self.w)
+
+
+def _T0_planar(theta0):
+    return rot_z(theta0)
+
+
+def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
+    """All numeric entry points of one robot as CasADi Functions (name -> Function)."""
+    core = _Core(desc)
+    lay = core.lay
+    K = lay.n_joints
+    nt, nr = lay.n_trans, lay.n_rot
+    q = ca.SX.sym("q", lay.nq)
+    v = ca.SX.sym("v", lay.nv)
+    u = ca.SX.sym("u", lay.nu)
+    if lay.planar:
+        r_cm = ca.vertcat(q[0], q[1], 0)
+        T0 = _T0_planar(q[2])
+        theta = q[3:]
+    else:
+        r_cm = q[0:3]
+        T0 = quat_to_matrix(q[3:7])
+        theta = q[7:]
+    r_cm_dot = v[:nt]
+    omega = v[nt:nt + nr]
+    theta_dot = v[nt + nr:]
+    sub_from = [core.theta, core.omega, core.theta_dot]
+    sub_to = [theta, omega, theta_dot]
+
+    def S(expr):
+        return ca.substitute([expr], sub_from, sub_to)[0]
+
+    H = S(core.mass_matrix())
+    C = S(core.nonlinear_terms())
+    J_Q = S(core.actuator_jacobian(T0, r_cm_dot))
+    Q = J_Q.T @ u
+    rhs = Q - C
+    acc_cm = rhs[:nt] / core.M
+    w_dot = cholesky_solve(S(core.H_r), rhs[nt:])
+    v_dot = ca.vertcat(acc_cm, w_dot)
+
+    if lay.planar:
+        q_dot = v
+    else:
+        q_dot = ca.vertcat(r_cm_dot, quat_rate(q[3:7], omega), theta_dot)
+
+    r_cm_dot3 = ca.vertcat(r_cm_dot, 0) if lay.planar else r_cm_dot
+    p_lin = core.M * r_cm_dot3
+    L_I = T0 @ S(core.angular_momentum_B())
+    ke = 0.5 * core.M * ca.dot(r_cm_dot, r_cm_dot) + S(core.T1)
+
+    kin = core.kin
+    body_pos = ca.horzcat(*[r_cm + T0 @ S(r) for r in kin.r_frame]).T
+    body_rot = ca.horzcat(*[ca.reshape(T0 @ S(R), 9, 1) for R in kin.R_0b]).T
+    body_cm = ca.horzcat(*[r_cm + T0 @ S(r) for r in kin.r_C]).T
+    ee_pos = ca.horzcat(*[r_cm + T0 @ S(r) for r in kin.r_ee]).T
+    ee_rot = ca.horzcat(*[ca.reshape(T0 @ S(kin.R_0b[b]), 9, 1) for b in kin.ee_body]).T
+
+    x = ca.vertcat(q, v)
+    f = {
+        "mass_matrix": ca.Function("mass_matrix", [q], [H]),
+        "nonlinear_terms": ca.Function("nonlinear_terms", [q, v], [C]),
+        "actuator_jacobian": ca.Function("actuator_jacobian", [q], [ca.jacobian(Q, u)]),
+        "generalized_forces": ca.Function("generalized_forces", [q, u], [Q]),
+        "forward_dynamics": ca.Function("forward_dynamics", [q, v, u], [v_dot]),
+        "configuration_rate": ca.Function("configuration_rate", [q, v], [q_dot]),
+        "state_derivative": ca.Function("state_derivative", [x, u], [ca.vertcat(q_dot, v_dot)]),
+        "momentum": ca.Function("momentum", [q, v], [p_lin, L_I]),
+        "kinetic_energy": ca.Function("kinetic_energy", [q, v], [ke]),
+        "body_poses": ca.Function("body_poses", [q], [body_pos, body_rot]),
+        "body_cm_positions": ca.Function("body_cm_positions", [q], [body_cm]),
+        "end_effector_poses": ca.Function("end_effector_poses", [q], [ee_pos, ee_rot]),
+    }
+
+    # U&Y Eq. (15)-(20), per end effector; attitude rates phi_S are taken as the
+    # inertial base angular velocity (J* does not depend on that choice).
+    L_B = S(core.angular_momentum_B())
+    dL_domega = ca.jacobian(L_B, omega)  # (3, nr)
+    I_S = T0 @ dL_domega if lay.planar else T0 @ dL_domega @ T0.T
+    I_M = T0 @ ca.jacobian(L_B, theta_dot)
+    rows = [0, 1, 5] if lay.planar else list(range(6))
+    for e, name in enumerate(d.end_effector for d in desc.appendages):
+        Jw = S(core.ee_velocity_jacobian(e, T0))  # (6, nr + K), columns omega0_B, theta_dot
+        J_M = Jw[:, nr:]
+        if lay.planar:
+            J_S = Jw[:, :nr]  # planar: omega0_B == inertial rate about z
+            I_Ss = I_S[2, 0]
+            I_Ms = I_M[2, :]
+            J_star = J_M[rows, :] - J_S[rows, :] @ (I_Ms / I_Ss)
+            J_S_out, J_M_out, IS_out, IM_out = J_S[rows, :], J_M[rows, :], I_Ss, I_Ms
+        else:
+            J_S = Jw[:, :nr] @ T0.T  # columns: inertial omega
+            J_star = J_M - J_S @ ca.solve(I_S, I_M)
+            J_S_out, J_M_out, IS_out, IM_out = J_S, J_M, I_S, I_M
+        ee_twist = ca.vertcat(r_cm_dot3 + S(T0 @ core._point_velocity(kin.r_ee[e])),
+                              S(T0 @ core._body_rate(kin.ee_body[e])))
+        J_full = ca.jacobian(ee_twist, v)
+        f[f"ee_jacobian_{e}"] = ca.Function(f"ee_jacobian_{e}", [q], [J_full[rows, :]])
+        f[f"generalized_jacobian_{e}"] = ca.Function(f"generalized_jacobian_{e}", [q], [J_star])
+        f[f"extended_jacobian_{e}"] = ca.Function(f"extended_jacobian_{e}", [q], [J_S_out, J_M_out])
+    f["inertia_matrices"] = ca.Function("inertia_matrices", [q], [IS_out, IM_out])
+
+    # P&M Eq. (15)-(19): Euler-angle form, q_delta = (r_cm, delta, theta).
+    qd = ca.SX.sym("q_delta", lay.nv)
+    qd_dot = ca.SX.sym("q_delta_dot", lay.nv)
+    if lay.planar:
+        S0 = ca.SX.eye(1)
+        S0_dot_delta_dot = ca.SX.zeros(1)
+        T0d = _T0_planar(qd[2])
+    else:
+        delta = qd[3:6]
+        delta_dot = qd_dot[3:6]
+        S0 = euler_rate_matrix(delta)
+        S0_dot_delta_dot = ca.jtimes(S0 @ delta_dot, delta, delta_dot)
+        T0d = euler_to_matrix(delta)
+    Tmap = ca.SX.eye(lay.nv)
+    Tmap[nt:nt + nr, nt:nt + nr] = S0
+    theta_d = qd[nt + nr:]
+    v_of = Tmap @ qd_dot  # generalized velocities from Euler rates, Eq. (15)
+    H_of = ca.substitute(H, theta, theta_d)
+    C_of = ca.substitute([C], [theta, omega, theta_dot],
+                         [theta_d, v_of[nt:nt + nr], v_of[nt + nr:]])[0]
+    H_delta = Tmap.T @ H_of @ Tmap
+    acc_bias = ca.vertcat(ca.SX.zeros(nt), S0_dot_delta_dot, ca.SX.zeros(K))
+    C_delta = Tmap.T @ (C_of + H_of @ acc_bias)
+    J_Q_delta = ca.substitute(
+        [core.actuator_jacobian(T0d, qd_dot[:nt])], [core.theta, core.omega, core.theta_dot],
+        [theta_d, v_of[nt:nt + nr], v_of[nt + nr:]])[0]
+    Q_delta = Tmap.T @ (J_Q_delta.T @ u)  # Eq. (19)
+    f["mass_matrix_euler"] = ca.Function("mass_matrix_euler", [qd], [H_delta])
+    f["nonlinear_terms_euler"] = ca.Function("nonlinear_terms_euler", [qd, qd_dot], [C_delta])
+    f["generalized_forces_euler"] = ca.Function("generalized_forces_euler", [qd, u], [Q_delta])
+    f["euler_rate_matrix"] = ca.Function("euler_rate_matrix", [qd], [S0])
+    return f

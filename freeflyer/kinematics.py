@@ -1,0 +1,169 @@
+"""Barycentric-vector kinematics of a multi-arm free-flyer (P&M §II, Appendix A).
+
+All vectors here are body-fixed constants or CasADi SX expressions of the
+joint angles ``theta``; positions are relative to the system CM and expressed
+in the spacecraft frame, so attitude and CM translation never enter (that is
+what makes H depend on theta only, P&M Eq. 9).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .description import RobotDescription
+from .rotations import rot_axis, rot_x, rot_z, rot_y
+
+__all__ = [
+    "outboard_mass_ratios",
+    "barycentric_vectors",
+    "BodyKinematics",
+    "body_kinematics",
+]
+
+
+def outboard_mass_ratios(link_masses, total_mass: float) -> np.ndarray:
+    """Outboard mass ratios mu_i of one appendage, P&M Eq. (A4).
+
+    Parameters
+    ----------
+    link_masses : (N_m,) array, kg
+    total_mass : float, kg -- the whole system's mass M
+
+    Returns
+    -------
+    (N_m + 1,) array -- mu_1 ... mu_{N_m}, and mu_{N_m+1} = 0
+    """
+    m = np.asarray(link_masses, dtype=float)
+    return np.append(np.cumsum(m[::-1])[::-1] / total_mass, 0.0)
+
+
+@dataclass(frozen=True)
+class Barycentric:
+    """Body-fixed barycentric vectors of one robot (P&M Eq. A1-A3).
+
+    ``e0`` (3,) in the spacecraft frame; per appendage ``mu`` (N_m + 1,),
+    ``e`` (N_m, 3) and ``v_tilde`` (N_m, N_m, 3) with ``v_tilde[i, k]`` the
+    vector of link k that enters the CM position of link i (both 0-based),
+    in link k's frame.  ``l_tilde[k]`` (N_m, 3) is the vector of link k that
+    enters the CM position of a body on another branch.
+    """
+
+    e0: np.ndarray
+    r0_tilde: list
+    mu: list
+    e: list
+    v_tilde: list
+    l_tilde: list
+
+
+def barycentric_vectors(desc: RobotDescription) -> Barycentric:
+    """Barycentric vectors, P&M Eq. (A1)-(A3).
+
+    ``e_i = l_i (1 - mu_i) + r_i mu_{i+1}`` (A2), ``e_0 = sum_m r_0^(m) mu_1^(m)``
+    (A3), and (A1): ``r_k - e_k`` for k < i, ``-e_i`` for k = i, ``l_k - e_k``
+    for k > i.  With ``l`` pointing from a link CM to its inboard joint and
+    ``r`` to its outboard joint these give Eq. (3)-(4) exactly.
+    """
+    M = desc.total_mass
+    mus, es, vts, lts, r0ts = [], [], [], [], []
+    e0 = np.zeros(3)
+    for app in desc.appendages:
+        mu = outboard_mass_ratios([link.mass for link in app.links], M)
+        e0 = e0 + app.r0 * mu[0]
+        mus.append(mu)
+    for app, mu in zip(desc.appendages, mus):
+        n = len(app.links)
+        e = np.array([link.l * (1 - mu[k]) + link.r * mu[k + 1] for k, link in enumerate(app.links)])
+        vt = np.zeros((n, n, 3))
+        for i in range(n):
+            for k, link in enumerate(app.links):
+                if k < i:
+                    vt[i, k] = link.r - e[k]
+                elif k == i:
+                    vt[i, k] = -e[k]
+                else:
+                    vt[i, k] = link.l - e[k]
+        es.append(e)
+        vts.append(vt)
+        lts.append(np.array([link.l - e[k] for k, link in enumerate(app.links)]))
+        r0ts.append(app.r0 - e0)
+    return Barycentric(e0=e0, r0_tilde=r0ts, mu=mus, e=es, v_tilde=vts, l_tilde=lts)
+
+
+@dataclass
+class BodyKinematics:
+    """Symbolic kinematics in the spacecraft frame, bodies in ``body_names`` order.
+
+    Attributes
+    ----------
+    R_0b : list of SX (3, 3) -- body frame -> spacecraft frame (spacecraft: I)
+    r_C : list of SX (3,) -- body CM relative to the system CM, P&M Eq. (3)-(4)
+    r_frame : list of SX (3,) -- body frame origin (its joint) relative to the system CM
+    z_axes : list of SX (3,) -- joint axes in the spacecraft frame, q order
+    chain : list of list[int] -- joint indices (in q order) from the spacecraft to each body
+    r_ee : list of SX (3,) -- end-effector points relative to the system CM
+    ee_body : list[int] -- body index carrying each end effector
+    """
+
+    R_0b: list
+    r_C: list
+    r_frame: list
+    z_axes: list
+    chain: list
+    r_ee: list
+    ee_body: list
+
+
+def _mount_rotation(rpy: np.ndarray):
+    return rot_z(float(rpy[2])) @ rot_y(float(rpy[1])) @ rot_x(float(rpy[0]))
+
+
+def body_kinematics(desc: RobotDescription, theta: ca.SX) -> BodyKinematics:
+    """CM positions by the barycentric sums of P&M Eq. (3)-(4), link rotations,
+    joint axes (Eq. 7) and end-effector points, all in the spacecraft frame."""
+    bary = barycentric_vectors(desc)
+    R_0b = [ca.SX.eye(3)]
+    chain = [[]]
+    z_axes = []
+    R_links = []  # per appendage, list of SX rotations
+    j = 0
+    for app in desc.appendages:
+        R_parent = _mount_rotation(app.mount_rpy)
+        Rs = []
+        ids = []
+        for link in app.links:
+            R_i = R_parent @ rot_x(link.twist) @ rot_axis(link.axis, theta[j])
+            Rs.append(R_i)
+            z_axes.append(R_i @ ca.DM(link.axis))
+            ids = ids + [j]
+            chain.append(list(ids))
+            R_0b.append(R_i)
+            R_parent = R_i
+            j += 1
+        R_links.append(Rs)
+
+    # Eq. (3): r_C0 = e0_tilde + sum_m sum_k l_tilde_k^(m), e0_tilde = -e0.
+    def branch_sum(m):
+        return sum((R_links[m][k] @ ca.DM(bary.l_tilde[m][k]) for k in range(len(R_links[m]))), ca.SX.zeros(3))
+
+    branch = [branch_sum(m) for m in range(len(desc.appendages))]
+    r_C = [ca.DM(-bary.e0) + sum(branch, ca.SX.zeros(3))]
+    r_frame = [r_C[0]]
+    r_ee, ee_body = [], []
+    body = 1
+    for m, app in enumerate(desc.appendages):
+        others = sum((branch[jj] for jj in range(len(branch)) if jj != m), ca.SX.zeros(3))
+        for i, link in enumerate(app.links):
+            # Eq. (4): r_Ci = r0_tilde + sum_{j != m} sum_k l_tilde + sum_k v_tilde_ki
+            own = sum((R_links[m][k] @ ca.DM(bary.v_tilde[m][i, k]) for k in range(len(app.links))), ca.SX.zeros(3))
+            r_ci = ca.DM(bary.r0_tilde[m]) + others + own
+            r_C.append(r_ci)
+            r_frame.append(r_ci + R_links[m][i] @ ca.DM(link.l))
+            body += 1
+        last = app.links[-1]
+        r_ee.append(r_C[-1] + R_links[m][-1] @ ca.DM(last.r))
+        ee_body.append(body - 1)
+    return BodyKinematics(R_0b=R_0b, r_C=r_C, r_frame=r_frame, z_axes=z_axes, chain=chain,
+                          r_ee=r_ee, ee_body=ee_body)

@@ -1,0 +1,344 @@
+"""The public robot object: one model definition, numeric entry points.
+
+>>> import freeflyer
+>>> robot = freeflyer.load_robot("pm_planar_3arm")
+>>> H = robot.mass_matrix(robot.home_configuration())
+"""
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Mapping
+
+import casadi as ca
+import numpy as np
+
+from . import codegen
+from .description import RobotDescription, load_description, parse_robot
+from .dynamics import Layout, derive_functions
+from .rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
+
+__all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
+
+BUILTIN_ROBOT_DIR = Path(__file__).resolve().parent / "robots"
+
+
+def builtin_robot_names() -> list[str]:
+    return sorted(p.stem for p in BUILTIN_ROBOT_DIR.glob("*.yaml"))
+
+
+def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "auto", source: str | None = None) -> "Robot":
+    """A built-in robot by name, a robot YAML file, or a robot mapping.
+
+    Parameters
+    ----------
+    name_or_path : str, Path or mapping
+        ``"pm_planar_3arm"``, ``"uy_3dof"``, a path to a YAML file, or the parsed mapping.
+    backend : {"auto", "compiled", "casadi"}
+        ``compiled`` emits C and loads it (fast; needs a C compiler), ``casadi``
+        evaluates the SX graph, ``auto`` compiles when a compiler exists.
+    """
+    if isinstance(name_or_path, Mapping):
+        desc = parse_robot(name_or_path, source=source or "<dict>")
+    else:
+        path = Path(name_or_path)
+        if path.suffix in (".yaml", ".yml") or path.exists():
+            desc = load_description(path)
+        else:
+            candidate = BUILTIN_ROBOT_DIR / f"{name_or_path}.yaml"
+            if not candidate.exists():
+                raise ValueError(f"{name_or_path}: unknown robot name (built-ins: {', '.join(builtin_robot_names())})")
+            desc = load_description(candidate)
+    return Robot(desc, backend=backend)
+
+
+def _as_vector(x, n: int, what: str) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{what} must have shape ({n},), got {arr.shape}")
+    return arr
+
+
+class Robot:
+    """A free-flyer with n appendages; dynamics from one symbolic derivation.
+
+    Coordinates (see :mod:`freeflyer.dynamics`): planar ``q = (x_cm, y_cm, theta0, theta)``
+    with ``v = q_dot``; spatial ``q = (r_cm_I, quat0 (x, y, z, w), theta)`` and
+    ``v = (r_cm_dot_I, omega0_B, theta_dot)``.  Actuators ``u = (f_B, n_B, tau)``.
+    """
+
+    def __init__(self, description: RobotDescription, backend: str = "auto"):
+        if backend not in ("auto", "compiled", "casadi"):
+            raise ValueError(f"backend must be auto, compiled or casadi, got {backend!r}")
+        self.description = description
+        self.layout = Layout(description.planar, description.n_joints)
+        self.symbolic = derive_functions(description)
+        compiled = None
+        if backend in ("auto", "compiled"):
+            compiled = codegen.compile_functions(self.symbolic, prefix=f"ff_{_c_ident(description.name)}")
+            if compiled is None and backend == "compiled":
+                raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
+        self.backend = "compiled" if compiled else "casadi"
+        self._f = compiled if compiled else {k: _CasadiCall(f) for k, f in self.symbolic.items()}
+
+    # ------------------------------------------------------------------ names
+    @property
+    def name(self) -> str:
+        return self.description.name
+
+    @property
+    def planar(self) -> bool:
+        return self.description.planar
+
+    @property
+    def nq(self) -> int:
+        return self.layout.nq
+
+    @property
+    def nv(self) -> int:
+        return self.layout.nv
+
+    @property
+    def nu(self) -> int:
+        return self.layout.nu
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [link.joint for link in self.description.links]
+
+    @property
+    def coordinate_names(self) -> list[str]:
+        base = ["x_cm", "y_cm", "theta0"] if self.planar else [
+            "x_cm", "y_cm", "z_cm", "quat0_x", "quat0_y", "quat0_z", "quat0_w"]
+        return base + self.joint_names
+
+    @property
+    def velocity_names(self) -> list[str]:
+        if self.planar:
+            return self.coordinate_names
+        return ["x_cm", "y_cm", "z_cm", "omega0_x", "omega0_y", "omega0_z"] + self.joint_names
+
+    @property
+    def actuator_names(self) -> list[str]:
+        base = ["f_x", "f_y", "n_z"] if self.planar else ["f_x", "f_y", "f_z", "n_x", "n_y", "n_z"]
+        return base + self.joint_names
+
+    @property
+    def body_names(self) -> list[str]:
+        return [self.description.spacecraft.name] + [link.name for link in self.description.links]
+
+    @property
+    def end_effector_names(self) -> list[str]:
+        return [app.end_effector for app in self.description.appendages]
+
+    @property
+    def total_mass(self) -> float:
+        return self.description.total_mass
+
+    @cached_property
+    def actuator_limits(self) -> np.ndarray:
+        """(nu,) magnitude limits of u, Eq. (14) order (Table II for pm_planar_3arm)."""
+        sc = self.description.spacecraft
+        if self.planar:
+            base = [sc.max_force[0], sc.max_force[1], sc.max_torque[2]]
+        else:
+            base = list(sc.max_force) + list(sc.max_torque)
+        return np.array(base + [link.max_torque for link in self.description.links])
+
+    # ------------------------------------------------------------ configurations
+    def home_configuration(self) -> np.ndarray:
+        """q of the paper's initial posture (the YAML ``home`` and ``home_deg`` keys)."""
+        d = self.description
+        theta = np.array([link.home for link in d.links])
+        if self.planar:
+            return np.concatenate([d.home_cm_position[:2], [d.home_attitude[2]], theta])
+        quat = np_matrix_to_quat(np_euler_to_matrix(d.home_attitude[[0, 1, 2]]))
+        return np.concatenate([d.home_cm_position, quat, theta])
+
+    def neutral_velocity(self) -> np.ndarray:
+        return np.zeros(self.nv)
+
+    def configuration_to_euler(self, q) -> np.ndarray:
+        """q -> q_delta = (r_cm, delta, theta) of P&M Eq. (15) (planar: unchanged)."""
+        q = self._q(q)
+        if self.planar:
+            return q.copy()
+        delta = np_matrix_to_euler(np_quat_to_matrix(q[3:7]))
+        return np.concatenate([q[:3], delta, q[7:]])
+
+    def configuration_from_euler(self, q_delta) -> np.ndarray:
+        q_delta = _as_vector(q_delta, self.nv, "q_delta")
+        if self.planar:
+            return q_delta.copy()
+        quat = np_matrix_to_quat(np_euler_to_matrix(q_delta[3:6]))
+        return np.concatenate([q_delta[:3], quat, q_delta[6:]])
+
+    def random_state(self, rng: np.random.Generator, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """A random (q, v): joint angles uniform in [-pi, pi], unit quaternion uniform."""
+        theta = rng.uniform(-np.pi, np.pi, self.layout.n_joints)
+        if self.planar:
+            q = np.concatenate([rng.normal(size=2), [rng.uniform(-np.pi, np.pi)], theta])
+        else:
+            quat = rng.normal(size=4)
+            quat /= np.linalg.norm(quat)
+            q = np.concatenate([rng.normal(size=3), quat, theta])
+        return q, scale * rng.normal(size=self.nv)
+
+    # ----------------------------------------------------------------- dynamics
+    def _q(self, q):
+        return _as_vector(q, self.nq, "q")
+
+    def _v(self, v):
+        return _as_vector(v, self.nv, "v")
+
+    def _u(self, u):
+        return _as_vector(u, self.nu, "u")
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """H, P&M Eq. (9): (nv, nv), symmetric positive definite, depends on theta only."""
+        return self._f["mass_matrix"](self._q(q))
+
+    def nonlinear_terms(self, q, v) -> np.ndarray:
+        """C, P&M Eq. (10): (nv,) velocity terms so that ``H v_dot + C = Q``."""
+        return self._f["nonlinear_terms"](self._q(q), self._v(v))
+
+    def actuator_jacobian(self, q) -> np.ndarray:
+        """J_Q, P&M Eq. (14): (nu, nv), ``Q = J_Q^T u``."""
+        return self._f["actuator_jacobian"](self._q(q)).T
+
+    def generalized_forces(self, q, u) -> np.ndarray:
+        """Q = J_Q^T u, P&M Eq. (14): (nv,)."""
+        return self._f["generalized_forces"](self._q(q), self._u(u))
+
+    def forward_dynamics(self, q, v, u) -> np.ndarray:
+        """v_dot = H^-1 (Q - C), Eq. (10): (nv,)."""
+        return self._f["forward_dynamics"](self._q(q), self._v(v), self._u(u))
+
+    def configuration_rate(self, q, v) -> np.ndarray:
+        """q_dot (nq,): identity for planar robots; quaternion kinematics for spatial."""
+        return self._f["configuration_rate"](self._q(q), self._v(v))
+
+    def state_derivative(self, x, u) -> np.ndarray:
+        """d/dt (q, v) for the state ``x = (q, v)`` (nq + nv,) under actuators u."""
+        return self._f["state_derivative"](x, u)
+
+    def momentum(self, q, v) -> tuple[np.ndarray, np.ndarray]:
+        """(linear (3,), angular about the system CM (3,)), inertial, U&Y Eq. (2)-(3)."""
+        p, L = self._f["momentum"](self._q(q), self._v(v))
+        return p, L
+
+    def kinetic_energy(self, q, v) -> float:
+        """T = T0 + T1, P&M Eq. (8)."""
+        return float(self._f["kinetic_energy"](self._q(q), self._v(v))[0])
+
+    def body_poses(self, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """{body: (p (3,), R (3, 3))} of each URDF link frame (spacecraft at its CM,
+        link frames at their joints), inertial."""
+        pos, rot = self._f["body_poses"](self._q(q))
+        return {n: (pos[i], rot[i].reshape(3, 3, order="F")) for i, n in enumerate(self.body_names)}
+
+    def body_cm_positions(self, q) -> np.ndarray:
+        """(n_bodies, 3) inertial CM positions, body_names order; r_Ci of Eq. (3)-(4) plus R_CM."""
+        return self._f["body_cm_positions"](self._q(q))
+
+    def end_effector_poses(self, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        pos, rot = self._f["end_effector_poses"](self._q(q))
+        return {n: (pos[i], rot[i].reshape(3, 3, order="F")) for i, n in enumerate(self.end_effector_names)}
+
+    def _ee_index(self, end_effector) -> int:
+        if isinstance(end_effector, (int, np.integer)):
+            if not 0 <= end_effector < len(self.end_effector_names):
+                raise ValueError(f"end effector index {end_effector} out of range")
+            return int(end_effector)
+        try:
+            return self.end_effector_names.index(end_effector)
+        except ValueError:
+            raise ValueError(f"unknown end effector {end_effector!r} (have {self.end_effector_names})") from None
+
+    def end_effector_jacobian(self, q, end_effector) -> np.ndarray:
+        """Point Jacobian of P&M Eq. (12): (6, nv) [linear; angular] inertial velocity of the
+        end-effector point from v; planar (3, nv) rows x_dot, y_dot, omega."""
+        J = self._f[f"ee_jacobian_{self._ee_index(end_effector)}"](self._q(q))
+        return J.reshape(3 if self.planar else 6, self.nv)
+
+    def generalized_jacobian(self, q, end_effector) -> np.ndarray:
+        """J*, U&Y Eq. (20): free-floating, zero momentum.
+
+        Returns (6, K) (planar (3, K)); columns are all joint rates in q order, rows the
+        linear then angular inertial velocity of the end-effector point.
+        """
+        J = self._f[f"generalized_jacobian_{self._ee_index(end_effector)}"](self._q(q))
+        return J.reshape(3 if self.planar else 6, self.layout.n_joints)
+
+    def extended_jacobian(self, q, end_effector) -> tuple[np.ndarray, np.ndarray]:
+        """(J_S, J_M) of U&Y Eq. (15)-(16); J_S's columns are the inertial base rates."""
+        J_S, J_M = self._f[f"extended_jacobian_{self._ee_index(end_effector)}"](self._q(q))
+        return J_S.reshape(J_M.shape[0], -1), J_M.reshape(J_M.shape[0], -1)
+
+    def inertia_matrices(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """(I_S, I_M) of U&Y Eq. (17)-(18): ``L = I_S omega_I + I_M theta_dot`` about the CM."""
+        I_S, I_M = self._f["inertia_matrices"](self._q(q))
+        n = 1 if self.planar else 3
+        return np.reshape(I_S, (n, n)), np.reshape(I_M, (n, self.layout.n_joints))
+
+    def base_reaction(self, q, theta_dot, L0=None) -> np.ndarray:
+        """Inertial base angular velocity from joint rates, U&Y Eq. (19):
+        ``omega = I_S^-1 (L0 - I_M theta_dot)``; planar returns (1,)."""
+        I_S, I_M = self.inertia_matrices(q)
+        theta_dot = _as_vector(theta_dot, self.layout.n_joints, "theta_dot")
+        L0 = np.zeros(I_S.shape[0]) if L0 is None else np.atleast_1d(np.asarray(L0, dtype=float))
+        return np.linalg.solve(I_S, L0 - I_M @ theta_dot)
+
+    # ------------------------------------------------------- Euler-angle form
+    def mass_matrix_euler(self, q_delta) -> np.ndarray:
+        """H_delta, P&M Eq. (16)-(18): ``H_delta = T^T H T`` with T = blkdiag(1, S0, 1)."""
+        return self._f["mass_matrix_euler"](_as_vector(q_delta, self.nv, "q_delta"))
+
+    def nonlinear_terms_euler(self, q_delta, q_delta_dot) -> np.ndarray:
+        """C_delta, P&M Eq. (18)."""
+        return self._f["nonlinear_terms_euler"](_as_vector(q_delta, self.nv, "q_delta"),
+                                                _as_vector(q_delta_dot, self.nv, "q_delta_dot"))
+
+    def generalized_forces_euler(self, q_delta, u) -> np.ndarray:
+        """Q_delta, P&M Eq. (19)."""
+        return self._f["generalized_forces_euler"](_as_vector(q_delta, self.nv, "q_delta"), self._u(u))
+
+    def euler_rate_matrix(self, q_delta) -> np.ndarray:
+        """S0(delta), P&M Eq. (15): ``omega0_B = S0 delta_dot``."""
+        return np.atleast_2d(self._f["euler_rate_matrix"](_as_vector(q_delta, self.nv, "q_delta")))
+
+    # ---------------------------------------------------------------- exports
+    def export_urdf(self, path) -> Path:
+        from .urdf import write_urdf
+
+        return write_urdf(self.description, path)
+
+    def summary(self) -> str:
+        d = self.description
+        lines = [f"{d.name}: {'planar' if d.planar else 'spatial'}, {len(d.appendages)} appendages, "
+                 f"{d.n_joints} joints, {self.nv} DOF, total mass {d.total_mass:g} kg ({self.backend} backend)"]
+        for app in d.appendages:
+            lines.append(f"  {app.name}: {len(app.links)} links -> {app.end_effector}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, backend={self.backend!r})"
+
+
+class _CasadiCall:
+    """Evaluate a CasADi Function with numpy in/out (the no-compiler fallback)."""
+
+    def __init__(self, fn: ca.Function):
+        self.fn = fn
+
+    def __call__(self, *args):
+        outs = self.fn(*args)
+        if not isinstance(outs, tuple):
+            outs = (outs,)
+        arrs = [np.array(o.full()) for o in outs]
+        arrs = [a.ravel() if a.shape[1] == 1 else a for a in arrs]
+        return arrs[0] if len(arrs) == 1 else arrs
+
+
+def _c_ident(name: str) -> str:
+    return "".join(ch if ch.isalnum() else "_" for ch in name) or "robot"

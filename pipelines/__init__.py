@@ -1,0 +1,1 @@
+"""Hydra apps: compose a config, call the library. No dynamics or control lives here."""
