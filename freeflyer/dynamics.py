@@ -313,4 +313,43 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
     f["nonlinear_terms_euler"] = ca.Function("nonlinear_terms_euler", [qd, qd_dot], [C_delta])
     f["generalized_forces_euler"] = ca.Function("generalized_forces_euler", [qd, u], [Q_delta])
     f["euler_rate_matrix"] = ca.Function("euler_rate_matrix", [qd], [S0])
+
+    # Task-space rows for the controllers: P&M Eq. (20)-(21) in q_delta (MB1, TJ) and
+    # Eq. (29)-(30) in v (MB2).  Row order: spacecraft CM position (nt), spacecraft
+    # attitude (nr), each end-effector position (nt), and, planar only, each appendage's
+    # tip attitude (1).  Joint-space rows are identity rows and need no function.
+    def pad(vec):
+        return ca.vertcat(vec, 0) if lay.planar else vec
+
+    def task_rows_delta():
+        rc, R = pad(qd[:nt]), T0d
+        Sd = lambda e: ca.substitute(e, core.theta, theta_d)  # noqa: E731
+        rows = [(rc + R @ Sd(kin.r_C[0]))[:nt], qd[nt:nt + nr]]
+        rows += [(rc + R @ Sd(r))[:nt] for r in kin.r_ee]
+        if lay.planar:
+            rows += [_tip_angle(desc, app_i, qd[2], theta_d) for app_i in range(len(desc.appendages))]
+        return ca.vertcat(*rows)
+
+    y_delta = task_rows_delta()
+    J_delta = ca.jacobian(y_delta, qd)
+    f["task_rows_euler"] = ca.Function("task_rows_euler", [qd], [y_delta])
+    f["task_jacobian_euler"] = ca.Function("task_jacobian_euler", [qd], [J_delta])
+    f["task_jdot_qdot_euler"] = ca.Function("task_jdot_qdot_euler", [qd, qd_dot],
+                                            [ca.jtimes(J_delta @ qd_dot, qd, qd_dot)])
+
+    vel_rows = [r_cm_dot3[:nt] + S(T0 @ core._point_velocity(kin.r_C[0]))[:nt], omega]
+    vel_rows += [r_cm_dot3[:nt] + S(T0 @ core._point_velocity(r))[:nt] for r in kin.r_ee]
+    if lay.planar:
+        vel_rows += [omega + sum((theta_dot[j] for j in kin.chain[b]), 0) for b in kin.ee_body]
+    y_dot_v = ca.vertcat(*vel_rows)
+    J_v = ca.jacobian(y_dot_v, v)
+    f["task_jacobian_velocity"] = ca.Function("task_jacobian_velocity", [q], [J_v])
+    f["task_jdot_v"] = ca.Function("task_jdot_v", [q, v], [ca.jtimes(J_v @ v, q, q_dot)])
     return f
+
+
+def _tip_angle(desc: RobotDescription, app_index: int, theta0, theta):
+    """Absolute angle of appendage ``app_index``'s last link (planar), e.g. delta^(3) of Eq. (39)."""
+    start = sum(len(a.links) for a in desc.appendages[:app_index])
+    app = desc.appendages[app_index]
+    return theta0 + float(app.mount_rpy[2]) + sum((theta[start + k] for k in range(len(app.links))), 0)

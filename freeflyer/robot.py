@@ -307,6 +307,55 @@ class Robot:
         """S0(delta), P&M Eq. (15): ``omega0_B = S0 delta_dot``."""
         return np.atleast_2d(self._f["euler_rate_matrix"](_as_vector(q_delta, self.nv, "q_delta")))
 
+    # ------------------------------------------------------------- task space
+    @cached_property
+    def task_row_index(self) -> dict[str, list[int]]:
+        """Rows of :meth:`task_rows_euler` / :meth:`task_jacobian_velocity` by name:
+        ``spacecraft_position``, ``spacecraft_attitude``, ``<ee>_position`` and, planar,
+        ``<appendage>_attitude``."""
+        nt, nr = self.layout.n_trans, self.layout.n_rot
+        index = {"spacecraft_position": list(range(nt)), "spacecraft_attitude": list(range(nt, nt + nr))}
+        k = nt + nr
+        for ee in self.end_effector_names:
+            index[f"{ee}_position"] = list(range(k, k + nt))
+            k += nt
+        if self.planar:
+            for app in self.description.appendages:
+                index[f"{app.name}_attitude"] = [k]
+                k += 1
+        return index
+
+    def task_rows_euler(self, q_delta) -> np.ndarray:
+        """Candidate output coordinates q_hat of P&M Eq. (20) as functions of q_delta."""
+        return self._f["task_rows_euler"](_as_vector(q_delta, self.nv, "q_delta"))
+
+    def task_jacobian_euler(self, q_delta) -> np.ndarray:
+        """d q_hat / d q_delta (rows as :attr:`task_row_index`), P&M Eq. (21)."""
+        J = self._f["task_jacobian_euler"](_as_vector(q_delta, self.nv, "q_delta"))
+        return J.reshape(-1, self.nv)
+
+    def task_jdot_qdot_euler(self, q_delta, q_delta_dot) -> np.ndarray:
+        """J_dot q_dot for :meth:`task_jacobian_euler` (the bias of Eq. 23b)."""
+        return self._f["task_jdot_qdot_euler"](_as_vector(q_delta, self.nv, "q_delta"),
+                                               _as_vector(q_delta_dot, self.nv, "q_delta_dot"))
+
+    def task_jacobian_velocity(self, q) -> np.ndarray:
+        """J_v_hat of P&M Eq. (30): output velocities (spacecraft-frame rate for the
+        spacecraft attitude rows) from v."""
+        return self._f["task_jacobian_velocity"](self._q(q)).reshape(-1, self.nv)
+
+    def task_jdot_v(self, q, v) -> np.ndarray:
+        return self._f["task_jdot_v"](self._q(q), self._v(v))
+
+    def appendage_joint_indices(self, appendage: str) -> list[int]:
+        """Indices of one appendage's joints within theta (and within tau)."""
+        k = 0
+        for app in self.description.appendages:
+            if app.name == appendage:
+                return list(range(k, k + len(app.links)))
+            k += len(app.links)
+        raise ValueError(f"unknown appendage {appendage!r}")
+
     # ---------------------------------------------------------------- exports
     def export_urdf(self, path) -> Path:
         from .urdf import write_urdf

@@ -12,24 +12,27 @@ spacecraft:
   max_torque: 10.0           # N m, t_0, Table II-a
 appendages:
   - name: arm1
-    # |r_0| = 0.5 m (Table II-a). Direction not given: arms at +45/+135 deg and antenna at 0 deg
-    # reproduce the paper's initial spacecraft CM (-0.0485, -0.0659) m to 0.8 mm, the closest
-    # of all attachments on a 15-degree grid; the arms are then symmetric about the body +y axis.
-    r0: [0.35355339059327373, 0.35355339059327373, 0.0]
-    mount_rpy_deg: [0.0, 0.0, 45.0]   # joint-1 zero along the radial direction of the mount
+    # |r_0| = 0.5 m (Table II-a); directions are not given. q(0) = (45, 90 | 135, -90) deg is the
+    # mirror image of arm 1 in arm 2 about the body y axis when joint-1 angles are measured from the
+    # body x axis, so all mounts have zero yaw and the arm mounts are symmetric about body y.
+    # Among such mounts, arms at -14 / 194 deg and the antenna at -100 deg reproduce the paper's
+    # initial spacecraft CM (-0.0485, -0.0659) m best (0.8 mm; 1-degree grid): arms on the sides
+    # reaching forward (+y, the symmetry axis used for the grasp), antenna underneath.
+    r0: [0.48514786313799824, -0.12096094779983387, 0.0]   # 0.5 m at -14 deg
+    mount_rpy_deg: [0.0, 0.0, 0.0]
     end_effector: arm1_ee
     links:
       - {name: arm1_link1, joint: arm1_joint1, mass: 4.0, inertia: 0.50, l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], max_torque: 7.0, home_deg: 45.0}   # Table II-b, q(0)
       - {name: arm1_link2, joint: arm1_joint2, mass: 3.0, inertia: 0.25, l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], max_torque: 5.0, home_deg: 90.0}   # Table II-b, q(0)
   - name: arm2
-    r0: [-0.35355339059327373, 0.35355339059327373, 0.0]   # 0.5 m at +135 deg, see arm1
-    mount_rpy_deg: [0.0, 0.0, 135.0]
+    r0: [-0.48514786313799824, -0.12096094779983375, 0.0]   # 0.5 m at 194 deg, see arm1
+    mount_rpy_deg: [0.0, 0.0, 0.0]
     end_effector: arm2_ee
     links:
       - {name: arm2_link1, joint: arm2_joint1, mass: 4.0, inertia: 0.50, l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], max_torque: 7.0, home_deg: 135.0}
       - {name: arm2_link2, joint: arm2_joint2, mass: 3.0, inertia: 0.25, l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], max_torque: 5.0, home_deg: -90.0}
   - name: antenna
-    r0: [0.5, 0.0, 0.0]       # 0.5 m at 0 deg, see arm1
+    r0: [-0.08682408883346515, -0.492403876506104, 0.0]   # 0.5 m at -100 deg, see arm1
     mount_rpy_deg: [0.0, 0.0, 0.0]
     end_effector: antenna_tip  # the antenna's tip; only its attitude delta^(3) is controlled (Eq. 39)
     links:

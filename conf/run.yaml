@@ -1,0 +1,15 @@
+# python -m pipelines.run scenario=<name> controller=<mb1|mb2|tj> [planner.* uncertainty.* sim.*]
+defaults:
+  - run_schema          # structured-config schema (pipelines/schema.py): typos and wrong types are rejected
+  - robot: pm_planar_3arm
+  - scenario: pm_capture
+  - controller: mb1
+  - planner: default
+  - uncertainty: none
+  - sim: default
+  - _self_
+hydra:
+  run:
+    dir: outputs/run/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,202 @@
+"""Chase and capture of a drifting target (P&M §IV): references for the task-space controllers.
+
+Phases: ``chase`` -- spacecraft on the parabolic plan (Eq. 40-43), arms braked at
+home in joint space, antenna at constant inertial attitude; ``capture`` -- an arm
+whose grasp point (at t_f) has entered its fixed-base reachable workspace follows
+a quintic task-space trajectory to it, arriving at t_f with the target's velocity.
+
+Choices the paper leaves open (each a parameter of :class:`CaptureSettings`):
+the grasp points lie ``grasp_half_width`` either side of the target along the
+spacecraft x axis at the final attitude (arm 1 on +x, arm 2 on -x); the final
+attitude puts the spacecraft's symmetry axis (body +y, between the two arms)
+along the target's direction of motion, plus ``grasp_misalignment_deg``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control_common import OutputSelection, Reference, wrap_angle
+from .planning import PlanningError, QuinticSegment, first_time_in_reach, plan_chase
+
+__all__ = ["CaptureSettings", "CaptureScenario"]
+
+
+@dataclass(frozen=True)
+class CaptureSettings:
+    """P&M §IV.2 values by default; units SI, angles in rad unless ``_deg``."""
+
+    x_obj0_B: tuple = (3.0, 4.0)           # m, target relative to the spacecraft, initial spacecraft frame
+    v_obj0_B: tuple = (0.05, 0.1)          # m/s, target velocity relative to the spacecraft
+    v0_B: tuple = (0.01, 0.01)             # m/s, spacecraft initial velocity, spacecraft frame
+    omega0: float = 0.001                  # rad/s, spacecraft initial rate
+    t_f: float = 15.0                      # s, final time of the linear motion
+    a1: tuple = (0.2, 0.2)                 # m/s^2
+    decel_ratio: float = 0.2               # a2 / a1
+    a1_rot: float = 0.05                   # rad/s^2
+    decel_ratio_rot: float = 0.5           # a2 / a1, rotation
+    rot_time_fraction: float = 0.7         # rotation ends at 0.7 t_f
+    standoff: float = 1.0                  # m, |^0r| of Eq. (40): spacecraft CM to target at t_f (our choice)
+    grasp_half_width: float = 0.1          # m, grasp points either side of the target (our choice)
+    grasp_misalignment_deg: float = 0.0    # deg, Fig. 5(b) uses 5
+    reach_margin: float = 0.95             # fraction of the arm length counted as reachable
+    capture_arms: tuple = ("arm1", "arm2")
+    attitude_appendage: str = "antenna"
+
+
+def _rot2(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+class CaptureScenario:
+    """References for a planar chase-and-capture run; one instance per run (it keeps the
+    quintic segments planned online when an arm switches to task space)."""
+
+    def __init__(self, plant, settings: CaptureSettings):
+        if not plant.planar:
+            raise ValueError("scenario: the chase-and-capture scenario needs a planar robot")
+        self.robot = plant
+        self.s = settings
+        d = plant.description
+        for name in (*settings.capture_arms, settings.attitude_appendage):
+            if name not in [a.name for a in d.appendages]:
+                raise ValueError(f"scenario.capture_arms: unknown appendage {name!r}")
+        self.q0, self.v0 = self._initial_state()
+        poses = plant.body_poses(self.q0)
+        self.x0_I = poses[plant.body_names[0]][0][:2]
+        theta0 = self.q0[2]
+        T00 = _rot2(theta0)
+        x_obj0 = np.asarray(settings.x_obj0_B, float)
+        v_rel = np.asarray(settings.v_obj0_B, float)
+        v0_B = np.asarray(settings.v0_B, float)
+        self.v_obj_I = T00 @ (v_rel + v0_B)
+        self.x_obj_I0 = self.x0_I + T00 @ x_obj0
+        heading = float(np.arctan2(self.v_obj_I[1], self.v_obj_I[0]))
+        self.theta_f = heading - np.pi / 2 + np.radians(settings.grasp_misalignment_deg)
+        a1 = np.asarray(settings.a1, float)
+        self.plan = plan_chase(self.x0_I, theta0, v0_B, x_obj0, v_rel, settings.t_f, a1,
+                               settings.decel_ratio * a1, settings.standoff,
+                               theta_f=self.theta_f, a1_rot=settings.a1_rot,
+                               a2_rot=settings.decel_ratio_rot * settings.a1_rot, omega0=settings.omega0,
+                               omega_f=0.0, tf_rot=settings.rot_time_fraction * settings.t_f)
+        self.antenna_angle = float(plant.task_rows_euler(self.q0)[plant.task_row_index[f"{settings.attitude_appendage}_attitude"][0]])
+        self.grasp_tf = {}
+        self.t_switch = {}
+        ex = _rot2(self.theta_f) @ np.array([1.0, 0.0])
+        p_obj_tf = self.target_position(settings.t_f)
+        t_grid = np.linspace(0.0, settings.t_f, 1501)
+        for sign, arm in zip((1.0, -1.0), settings.capture_arms):
+            app = next(a for a in d.appendages if a.name == arm)
+            self.grasp_tf[arm] = p_obj_tf + sign * settings.grasp_half_width * ex
+            reach = settings.reach_margin * sum(np.linalg.norm(l.r - l.l) for l in app.links)
+            shoulder_B = app.r0[:2]
+
+            def shoulder(t, shoulder_B=shoulder_B):
+                pos, _, _ = self.plan.evaluate(t)
+                return pos + _rot2(self.plan.evaluate_rotation(t)[0]) @ shoulder_B
+
+            grasp = self.grasp_tf[arm]
+            try:
+                self.t_switch[arm] = first_time_in_reach(shoulder, lambda t, g=grasp: g, 0.0, reach, t_grid)
+            except PlanningError as exc:
+                raise PlanningError(f"planner: {arm} can never reach its grasp point: {exc}") from None
+        self.segments: dict[str, QuinticSegment] = {}
+        self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
+                          for arm in settings.capture_arms}
+
+    # ------------------------------------------------------------------ setup
+    def _initial_state(self):
+        """q(0) of §IV.2 and the spacecraft's initial velocities (spacecraft frame), joints at rest."""
+        r = self.robot
+        q0 = r.home_configuration()
+        w = np.zeros(r.nv - 2)
+        w[0] = self.s.omega0
+        J = r.task_jacobian_velocity(q0)[r.task_row_index["spacecraft_position"]]
+        v_sc_I = _rot2(q0[2]) @ np.asarray(self.s.v0_B, float)
+        v0 = np.concatenate([v_sc_I - J[:, 2:] @ w, w])
+        return q0, v0
+
+    def initial_state(self):
+        return self.q0.copy(), self.v0.copy()
+
+    def target_position(self, t):
+        return self.x_obj_I0 + self.v_obj_I * t
+
+    # --------------------------------------------------------------- reference
+    def phase_of(self, t) -> str:
+        return "capture" if any(t >= ts for ts in self.t_switch.values()) else "chase"
+
+    def reference(self, t, q, v):
+        r = self.robot
+        idx = r.task_row_index
+        rows, angular, labels = [], [], []
+        y, yd, ydd = [], [], []
+        pos, vel, acc = self.plan.evaluate(t)
+        th, w, a = self.plan.evaluate_rotation(t)
+        for k in range(2):
+            rows.append(("task", idx["spacecraft_position"][k])); angular.append(False); labels.append("xy"[k] + "0")
+        y += list(pos); yd += list(vel); ydd += list(acc)
+        rows.append(("task", idx["spacecraft_attitude"][0])); angular.append(True); labels.append("theta0")
+        y.append(th); yd.append(w); ydd.append(a)
+        for arm in self.s.capture_arms:
+            joints = r.appendage_joint_indices(arm)
+            if t >= self.t_switch[arm]:
+                seg = self._segment(arm, t, q, v)
+                p, pv, pa = seg.evaluate(t)
+                for k, row in enumerate(self._ee_index[arm]):
+                    rows.append(("task", row)); angular.append(False); labels.append(f"{arm}_{'xy'[k]}")
+                y += list(p); yd += list(pv); ydd += list(pa)
+            else:
+                home = r.home_configuration()[3:]
+                for j in joints:
+                    rows.append(("joint", j)); angular.append(True); labels.append(r.joint_names[j])
+                    y.append(home[j]); yd.append(0.0); ydd.append(0.0)
+        rows.append(("task", idx[f"{self.s.attitude_appendage}_attitude"][0])); angular.append(True)
+        labels.append(f"{self.s.attitude_appendage}_attitude")
+        y.append(self.antenna_angle); yd.append(0.0); ydd.append(0.0)
+        sel = OutputSelection(tuple(rows), tuple(angular), tuple(labels))
+        return sel, Reference(np.array(y), np.array(yd), np.array(ydd)), self.phase_of(t)
+
+    def _segment(self, arm, t, q, v):
+        seg = self.segments.get(arm)
+        if seg is None:
+            r = self.robot
+            rows = self._ee_index[arm]
+            p0 = r.task_rows_euler(q)[rows]
+            v0 = (r.task_jacobian_velocity(q) @ v)[rows]
+            t_end = max(self.s.t_f, t + 1e-3)
+            seg = QuinticSegment(p0, v0, np.zeros(2), self.grasp_tf[arm] + self.v_obj_I * (t_end - self.s.t_f),
+                                 self.v_obj_I, np.zeros(2), t, t_end)
+            self.segments[arm] = seg
+        return seg
+
+    # ----------------------------------------------------------------- samples
+    def sample(self, t, q, v, plant):
+        """Error columns: ``ee_pos_err_<ee>`` (|desired - actual|, m) and ``sc_att_err`` (rad)."""
+        r = plant
+        y = r.task_rows_euler(q)
+        out = {}
+        th_des, _, _ = self.plan.evaluate_rotation(t)
+        out["sc_att_err"] = float(abs(wrap_angle(th_des - q[2])))
+        d = r.description
+        home = r.home_configuration()
+        for app in d.appendages:
+            rows = r.task_row_index[f"{app.end_effector}_position"]
+            actual = y[rows]
+            if app.name in self.segments:
+                desired = self.segments[app.name].evaluate(t)[0]
+            else:
+                q_des = q.copy()
+                joints = r.appendage_joint_indices(app.name)
+                if app.name == self.s.attitude_appendage:
+                    err = wrap_angle(self.antenna_angle - y[r.task_row_index[f"{app.name}_attitude"][0]])
+                    q_des[3 + joints[-1]] += err
+                else:
+                    q_des[3 + np.array(joints)] = home[3 + np.array(joints)]
+                desired = r.task_rows_euler(q_des)[rows]
+            out[f"ee_pos_err_{app.end_effector}"] = float(np.linalg.norm(desired - actual))
+        p_obj = self.target_position(t)
+        out["target_x"], out["target_y"] = float(p_obj[0]), float(p_obj[1])
+        return out

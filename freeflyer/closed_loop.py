@@ -1,0 +1,96 @@
+"""Closed-loop simulation: controller at a fixed rate (zero-order hold), plant integrated
+between updates by an adaptive Dormand-Prince 8(5,3) integrator."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .control_common import ControlError, allocate, saturate, state_in_model
+
+__all__ = ["ClosedLoopResult", "run_closed_loop"]
+
+_DIVERGED_SPEED = 1e3  # |v| beyond this (m/s or rad/s) is not a maneuver any more
+
+
+@dataclass
+class ClosedLoopResult:
+    """Output samples plus how the run ended (``status`` ok / diverged / failed)."""
+
+    columns: dict[str, list] = field(default_factory=dict)
+    status: str = "ok"
+    message: str = ""
+    saturation_counts: dict[str, int] = field(default_factory=dict)
+    n_control_steps: int = 0
+
+    def append(self, row: dict) -> None:
+        for k, val in row.items():
+            self.columns.setdefault(k, []).append(val)
+
+
+def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: float, output_dt: float,
+                    rtol: float = 1e-9, atol: float = 1e-11) -> ClosedLoopResult:
+    """Simulate ``scenario`` with ``controller`` (its own model) on ``plant``.
+
+    Parameters
+    ----------
+    plant : Robot -- the true robot
+    controller : callable ``(t, q, v, selection, reference, dt) -> (Q, e)``
+    scenario : object with ``initial_state()``, ``reference(t, q, v)`` -> (selection, reference, phase)
+        and ``sample(t, q, v, plant)`` -> dict of extra columns (errors)
+    control_dt, output_dt : s; output_dt must be a whole multiple of control_dt
+    """
+    ratio = output_dt / control_dt
+    if control_dt <= 0 or output_dt <= 0 or abs(ratio - round(ratio)) > 1e-9:
+        raise ValueError(f"sim.output_rate must divide sim.control_rate (control_dt={control_dt}, output_dt={output_dt})")
+    every = int(round(ratio))
+    n_steps = int(round(t_final / control_dt))
+    q, v = scenario.initial_state()
+    x = np.concatenate([q, v])
+    nq = plant.nq
+    limits = plant.actuator_limits
+    names = plant.actuator_names
+    result = ClosedLoopResult(saturation_counts={n: 0 for n in names})
+    model = controller.model
+    for k in range(n_steps + 1):
+        t = k * control_dt
+        q, v = x[:nq], x[nq:]
+        try:
+            if not np.all(np.isfinite(x)):
+                raise FloatingPointError("non-finite state")
+            if np.abs(v).max() > _DIVERGED_SPEED:
+                result.status, result.message = "diverged", f"speed above {_DIVERGED_SPEED:g} at t = {t:.3f} s"
+                break
+            sel, ref, phase = scenario.reference(t, q, v)
+            q_m, v_m = state_in_model(plant, model, q, v)
+            Q, _e = controller(t, q_m, v_m, sel, ref, control_dt)
+            u_cmd = allocate(model, q_m, Q)
+            if not np.all(np.isfinite(u_cmd)):
+                raise ControlError("actuator command is not finite")
+            u, clipped = saturate(u_cmd, limits)
+        except ControlError as exc:
+            result.status, result.message = "failed", f"t = {t:.3f} s: {exc}"
+            break
+        except FloatingPointError as exc:
+            result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
+            break
+        for name, c in zip(names, clipped):
+            result.saturation_counts[name] += int(c)
+        if k % every == 0:
+            row = {"t": t, "phase": phase}
+            row.update({f"q_{n}": val for n, val in zip(plant.coordinate_names, q)})
+            row.update({f"v_{n}": val for n, val in zip(plant.velocity_names, v)})
+            row.update({f"u_{n}": val for n, val in zip(names, u)})
+            row.update(scenario.sample(t, q, v, plant))
+            result.append(row)
+        if k == n_steps:
+            break
+        sol = solve_ivp(lambda _t, xx: plant.state_derivative(xx, u), (t, t + control_dt), x,
+                        method="DOP853", rtol=rtol, atol=atol)
+        if not sol.success:
+            result.status, result.message = "diverged", f"t = {t:.3f} s: integrator: {sol.message}"
+            break
+        x = sol.y[:, -1]
+        result.n_control_steps = k + 1
+    return result

@@ -1,0 +1,72 @@
+"""MB1: Euler-angle model-based task-space control, P&M Eq. (20)-(27)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .control_common import ControlError, OutputSelection, Reference, tracking_errors
+
+__all__ = ["MB1Controller"]
+
+_S0_COND_LIMIT = 1e8  # beyond this S0(delta) is treated as singular (cos(beta) ~ 1e-8)
+
+
+class MB1Controller:
+    """Q_delta = J^T (H_hat u + C_hat) (Eq. 24) with u = Kp e + Kd e_dot + q_hat_ddot_des (Eq. 26).
+
+    Written as ``Q_delta = H_delta J^-1 (u - J_dot q_dot) + C_delta``, which is Eq. (24)
+    with Eq. (23) substituted; then Q = S^-T Q_delta (Eq. 19 inverted).
+
+    Parameters
+    ----------
+    model : Robot -- the controller's model (may differ from the plant)
+    kp, kd : (n,) positive gains, one per output row
+    ki : (n,) optional integral gains (0 = PD as in the paper)
+    """
+
+    name = "mb1"
+
+    def __init__(self, model, kp, kd, ki=None):
+        self.model = model
+        self.kp = np.asarray(kp, dtype=float)
+        self.kd = np.asarray(kd, dtype=float)
+        self.ki = np.zeros_like(self.kp) if ki is None else np.asarray(ki, dtype=float)
+        self.nb = model.nv - model.layout.n_joints
+        self._integral = np.zeros_like(self.kp)
+
+    def euler_state(self, q, v):
+        m = self.model
+        nt, nr = m.layout.n_trans, m.layout.n_rot
+        qd = m.configuration_to_euler(q)
+        S0 = m.euler_rate_matrix(qd)
+        if np.linalg.cond(S0) > _S0_COND_LIMIT:
+            raise ControlError(f"MB1: Euler-angle representation singular (beta = {np.degrees(qd[nt + 1]):.4f} deg), "
+                               "S0(delta) of Eq. (15) cannot be inverted")
+        qd_dot = v.copy()
+        qd_dot[nt:nt + nr] = np.linalg.solve(S0, v[nt:nt + nr])
+        return qd, qd_dot, S0
+
+    def _to_generalized_forces(self, Q_delta, S0):
+        nt, nr = self.model.layout.n_trans, self.model.layout.n_rot
+        Q = Q_delta.copy()
+        Q[nt:nt + nr] = np.linalg.solve(S0.T, Q_delta[nt:nt + nr])  # Eq. (19)
+        return Q
+
+    def outputs(self, sel: OutputSelection, q, v):
+        qd, qd_dot, S0 = self.euler_state(q, v)
+        J = sel.jacobian(self.model.task_jacobian_euler(qd), self.nb)
+        y = sel.values(self.model.task_rows_euler(qd), qd, self.nb)
+        return qd, qd_dot, S0, J, y, J @ qd_dot
+
+    def __call__(self, t, q, v, sel: OutputSelection, ref: Reference, dt: float = 0.0):
+        m = self.model
+        qd, qd_dot, S0, J, y, y_dot = self.outputs(sel, q, v)
+        e, e_dot = tracking_errors(sel, y, y_dot, ref)
+        self._integral += e * dt
+        u_aux = self.kp * e + self.kd * e_dot + self.ki * self._integral + ref.y_ddot
+        bias = sel.bias(m.task_jdot_qdot_euler(qd, qd_dot))
+        try:
+            qd_ddot = np.linalg.solve(J, u_aux - bias)
+        except np.linalg.LinAlgError:
+            raise ControlError("MB1: output Jacobian J_q_hat is singular (Eq. 21)") from None
+        Q_delta = m.mass_matrix_euler(qd) @ qd_ddot + m.nonlinear_terms_euler(qd, qd_dot)
+        return self._to_generalized_forces(Q_delta, S0), e

@@ -1,0 +1,69 @@
+"""Structured-config schema of the ``run`` pipeline (Hydra ConfigStore)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+@dataclass
+class ControllerConf:
+    name: str = MISSING
+    kp: list[float] = MISSING
+    kd: list[float] = MISSING
+    ki: Optional[list[float]] = None
+
+
+@dataclass
+class PlannerConf:
+    a1: list[float] = field(default_factory=lambda: [0.2, 0.2])
+    decel_ratio: float = 0.2
+    a1_rot: float = 0.05
+    decel_ratio_rot: float = 0.5
+    rot_time_fraction: float = 0.7
+    grasp_misalignment_deg: float = 0.0
+    standoff: float = 1.0
+    grasp_half_width: float = 0.1
+    reach_margin: float = 0.95
+
+
+@dataclass
+class UncertaintyConf:
+    level: float = 0.0
+    seed: int = 0
+
+
+@dataclass
+class ScenarioConf:
+    name: str = MISSING
+    robot: str = MISSING
+    x_obj0: list[float] = MISSING
+    v_obj0: list[float] = MISSING
+    v0: list[float] = MISSING
+    omega0: float = 0.0
+    t_f: float = MISSING
+
+
+@dataclass
+class SimConf:
+    t_final: float = 20.0
+    control_rate: float = 100.0
+    output_rate: float = 20.0
+    rtol: float = 1e-9
+    plant: str = "native"
+
+
+@dataclass
+class RunConf:
+    robot: Any = MISSING
+    controller: ControllerConf = field(default_factory=ControllerConf)
+    planner: PlannerConf = field(default_factory=PlannerConf)
+    uncertainty: UncertaintyConf = field(default_factory=UncertaintyConf)
+    scenario: ScenarioConf = field(default_factory=ScenarioConf)
+    sim: SimConf = field(default_factory=SimConf)
+
+
+def register() -> None:
+    ConfigStore.instance().store(name="run_schema", node=RunConf)
