@@ -1,12 +1,11 @@
 """Closed-loop simulation: controller at a fixed rate (zero-order hold), plant integrated
-between updates by an adaptive Dormand-Prince 8(5,3) integrator."""
+between updates by the adaptive Dormand-Prince 5(4) integrator of :meth:`Robot.integrate`."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-
+from .codegen import IntegrationError
 from .control_common import ControlError, allocate, saturate, state_in_model
 
 __all__ = ["ClosedLoopResult", "run_closed_loop"]
@@ -53,6 +52,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     names = plant.actuator_names
     result = ClosedLoopResult(saturation_counts={n: 0 for n in names})
     model = controller.model
+    h = 0.0
     for k in range(n_steps + 1):
         t = k * control_dt
         q, v = x[:nq], x[nq:]
@@ -86,11 +86,10 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             result.append(row)
         if k == n_steps:
             break
-        sol = solve_ivp(lambda _t, xx: plant.state_derivative(xx, u), (t, t + control_dt), x,
-                        method="DOP853", rtol=rtol, atol=atol)
-        if not sol.success:
-            result.status, result.message = "diverged", f"t = {t:.3f} s: integrator: {sol.message}"
+        try:
+            x, h = plant.integrate(x, u, control_dt, rtol=rtol, atol=atol, h=h)
+        except IntegrationError as exc:
+            result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break
-        x = sol.y[:, -1]
         result.n_control_steps = k + 1
     return result

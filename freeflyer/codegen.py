@@ -48,6 +48,11 @@ def generate_source(functions: dict[str, ca.Function], prefix: str) -> str:
         return Path(tmp, f"{prefix}.c").read_text()
 
 
+def integrator_source() -> str:
+    """C source of the adaptive Dormand-Prince integrator (shared with the FMU)."""
+    return (Path(__file__).parent / "csrc" / "ff_integrator.c").read_text()
+
+
 def densified(fn: ca.Function, name: str) -> ca.Function:
     """Same function under ``name`` with dense outputs, so C buffers hold full matrices."""
     ins = fn.sx_in()
@@ -55,15 +60,34 @@ def densified(fn: ca.Function, name: str) -> ca.Function:
     return ca.Function(name, ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
 
 
-def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff") -> dict[str, "CompiledFunction"] | None:
-    """Compile ``functions`` to a shared library and wrap each; None without a compiler."""
+def _code_fingerprint() -> str:
+    """Hash of everything that shapes the generated code besides the robot geometry."""
+    here = Path(__file__).parent
+    h = hashlib.sha256(ca.__version__.encode() + " ".join(_CFLAGS).encode())
+    for name in ("kinematics.py", "dynamics.py", "rotations.py", "codegen.py", "csrc/ff_integrator.c"):
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff",
+                      key: str | None = None) -> dict[str, "CompiledFunction"] | None:
+    """Compile ``functions`` to a shared library and wrap each; None without a compiler.
+
+    ``key`` identifies the model (e.g. a hash of its geometry); with it, a cached
+    library is loaded without generating the source again.
+    """
     cc = find_c_compiler()
     if cc is None:
         return None
-    source = generate_source(functions, prefix)
-    digest = hashlib.sha256((source + " ".join(_CFLAGS)).encode()).hexdigest()[:20]
+    source = None
+    if key is None:
+        source = generate_source(functions, prefix) + "\n" + integrator_source()
+        key = source
+    digest = hashlib.sha256((key + _code_fingerprint() + prefix).encode()).hexdigest()[:20]
     lib_path = cache_dir() / f"{prefix}_{digest}.so"
     if not lib_path.exists():
+        if source is None:
+            source = generate_source(functions, prefix) + "\n" + integrator_source()
         lib_path.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=lib_path.parent) as tmp:
             src = Path(tmp, f"{prefix}.c")
@@ -75,7 +99,10 @@ def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff") -> 
                 raise RuntimeError(f"C compilation of the model failed: {proc.stderr.strip().splitlines()[:3]}")
             os.replace(out, lib_path)  # atomic: concurrent workers never load a partial library
     lib = ctypes.CDLL(str(lib_path))
-    return {name: CompiledFunction(lib, f"{prefix}_{name}", fn) for name, fn in functions.items()}
+    wrapped = {name: CompiledFunction(lib, f"{prefix}_{name}", fn) for name, fn in functions.items()}
+    if "state_derivative" in functions:
+        wrapped["integrate"] = CompiledIntegrator(lib, f"{prefix}_state_derivative", functions["state_derivative"])
+    return wrapped
 
 
 class CompiledFunction:
@@ -112,3 +139,53 @@ class CompiledFunction:
         for o, (r, c) in zip(self._outputs, self.out_shapes):
             outs.append(o.reshape((c, r)).T.copy() if c > 1 else o.copy())
         return outs[0] if len(outs) == 1 else outs
+
+
+class IntegrationError(RuntimeError):
+    """The plant integrator could not complete a step (non-finite state, step underflow)."""
+
+
+_INTEGRATOR_STATUS = {1: "non-finite state", 2: "step size underflow", 3: "too many steps",
+                      4: "model evaluation failed"}
+
+
+class CompiledIntegrator:
+    """``integrate(x, u, p, dt, rtol, atol, h) -> (x_next, h_next, n_steps)`` in C
+    (Dormand-Prince 5(4), :file:`csrc/ff_integrator.c`) over the generated state derivative."""
+
+    def __init__(self, lib: ctypes.CDLL, rhs_symbol: str, fn: ca.Function):
+        self._fn = lib.ff_dopri5
+        self._fn.restype = ctypes.c_int
+        rhs = getattr(lib, rhs_symbol)
+        self._rhs = ctypes.cast(rhs, ctypes.c_void_p)
+        work = getattr(lib, f"{rhs_symbol}_work")
+        sz = [ctypes.c_longlong() for _ in range(4)]
+        work.argtypes = [ctypes.POINTER(ctypes.c_longlong)] * 4
+        work(*[ctypes.byref(s) for s in sz])
+        self.nx = fn.size1_in(0)
+        self._x = np.zeros(self.nx)
+        self._u = np.zeros(fn.size1_in(1))
+        self._p = np.zeros(fn.size1_in(2))
+        self._work = np.zeros(9 * self.nx)
+        self._iw = (ctypes.c_longlong * max(int(sz[2].value), 1))()
+        self._w = (ctypes.c_double * max(int(sz[3].value), 1))()
+        self._h = ctypes.c_double(0.0)
+        self._steps = ctypes.c_int(0)
+        dp = ctypes.POINTER(ctypes.c_double)
+        self._fn.argtypes = [ctypes.c_void_p, ctypes.c_int, dp, dp, dp, ctypes.c_double, ctypes.c_double,
+                             ctypes.c_double, dp, ctypes.c_int, dp, ctypes.c_void_p, ctypes.c_void_p,
+                             ctypes.POINTER(ctypes.c_int)]
+        self._ptr = [a.ctypes.data_as(dp) for a in (self._u, self._p, self._x, self._work)]
+
+    def __call__(self, x, u, p, dt: float, rtol: float = 1e-10, atol: float = 1e-12, h: float = 0.0,
+                 max_steps: int = 100000):
+        self._x[:] = x
+        self._u[:] = u
+        self._p[:] = p
+        self._h.value = h
+        pu, pp, px, pw = self._ptr
+        status = self._fn(self._rhs, self.nx, pu, pp, px, dt, rtol, atol, ctypes.byref(self._h), max_steps,
+                          pw, self._iw, self._w, ctypes.byref(self._steps))
+        if status:
+            raise IntegrationError(f"plant integrator: {_INTEGRATOR_STATUS.get(status, status)}")
+        return self._x.copy(), self._h.value, self._steps.value

@@ -31,7 +31,23 @@ from .description import RobotDescription
 from .kinematics import body_kinematics
 from .rotations import euler_rate_matrix, euler_to_matrix, quat_rate, quat_to_matrix, rot_z, skew
 
-__all__ = ["Layout", "derive_functions", "cholesky_solve"]
+__all__ = ["Layout", "derive_functions", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
+
+PARAMS_PER_BODY = 7  # mass, Ixx, Ixy, Ixz, Iyy, Iyz, Izz (about the body CM, body frame)
+
+
+def mass_parameters(desc: RobotDescription) -> np.ndarray:
+    """The mass-property vector p that every derived function takes as its last input:
+    per body (spacecraft first, then links in joint order) ``PARAMS_PER_BODY`` values."""
+    rows = []
+    for body in [desc.spacecraft] + desc.links:
+        I = body.inertia
+        rows.append([body.mass, I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2]])
+    return np.asarray(rows, dtype=float).ravel()
+
+
+def _inertia_from(p):
+    return ca.vertcat(ca.horzcat(p[1], p[2], p[3]), ca.horzcat(p[2], p[4], p[5]), ca.horzcat(p[3], p[5], p[6]))
 
 
 @dataclass(frozen=True)
@@ -100,8 +116,13 @@ class _Core:
         self.omega = ca.SX.sym("omega", self.lay.n_rot)
         self.omega3 = ca.vertcat(0, 0, self.omega) if desc.planar else self.omega
         self.w = ca.vertcat(self.omega, self.theta_dot)  # relative-motion velocities
-        self.kin = body_kinematics(desc, self.theta)
-        self.M = desc.total_mass
+        n_bodies = 1 + K
+        self.params = ca.SX.sym("p", PARAMS_PER_BODY * n_bodies)
+        P = PARAMS_PER_BODY
+        self.masses = [self.params[P * b] for b in range(n_bodies)]
+        self.inertias = [_inertia_from(self.params[P * b:P * (b + 1)]) for b in range(n_bodies)]
+        self.kin = body_kinematics(desc, self.theta, self.masses)
+        self.M = sum(self.masses[1:], self.masses[0])
         self._build_body_velocities()
         self._build_mass_matrix()
 
@@ -119,9 +140,7 @@ class _Core:
     def _build_body_velocities(self):
         self.v_C = [self._point_velocity(r) for r in self.kin.r_C]
         self.omega_b = [self._body_rate(b) for b in range(len(self.kin.r_C))]
-        bodies = [self.desc.spacecraft] + self.desc.links
-        self.masses = [b.mass for b in bodies]
-        self.I_B = [R @ ca.DM(b.inertia) @ R.T for R, b in zip(self.kin.R_0b, bodies)]
+        self.I_B = [R @ I @ R.T for R, I in zip(self.kin.R_0b, self.inertias)]
 
     def _build_mass_matrix(self):
         """H_r(theta) from T1 of P&M Eq. (8c) written as w^T H_r w / 2."""
@@ -187,8 +206,20 @@ def _T0_planar(theta0):
 
 
 def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
-    """All numeric entry points of one robot as CasADi Functions (name -> Function)."""
+    """All numeric entry points of one robot as CasADi Functions (name -> Function).
+
+    Every function takes the mass-property vector p (:func:`mass_parameters`) as its
+    last input, so one derivation (and one compiled library) serves every perturbed
+    model and the FMU's mass parameters.
+    """
     core = _Core(desc)
+    return _derive(desc, core)
+
+
+def _derive(desc: RobotDescription, core: "_Core") -> dict[str, ca.Function]:
+    def Function(name, ins, outs):  # noqa: N802 -- every entry point takes p last
+        return ca.Function(name, [*ins, core.params], outs)
+
     lay = core.lay
     K = lay.n_joints
     nt, nr = lay.n_trans, lay.n_rot
@@ -240,18 +271,18 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
 
     x = ca.vertcat(q, v)
     f = {
-        "mass_matrix": ca.Function("mass_matrix", [q], [H]),
-        "nonlinear_terms": ca.Function("nonlinear_terms", [q, v], [C]),
-        "actuator_jacobian": ca.Function("actuator_jacobian", [q], [ca.jacobian(Q, u)]),
-        "generalized_forces": ca.Function("generalized_forces", [q, u], [Q]),
-        "forward_dynamics": ca.Function("forward_dynamics", [q, v, u], [v_dot]),
-        "configuration_rate": ca.Function("configuration_rate", [q, v], [q_dot]),
-        "state_derivative": ca.Function("state_derivative", [x, u], [ca.vertcat(q_dot, v_dot)]),
-        "momentum": ca.Function("momentum", [q, v], [p_lin, L_I]),
-        "kinetic_energy": ca.Function("kinetic_energy", [q, v], [ke]),
-        "body_poses": ca.Function("body_poses", [q], [body_pos, body_rot]),
-        "body_cm_positions": ca.Function("body_cm_positions", [q], [body_cm]),
-        "end_effector_poses": ca.Function("end_effector_poses", [q], [ee_pos, ee_rot]),
+        "mass_matrix": Function("mass_matrix", [q], [H]),
+        "nonlinear_terms": Function("nonlinear_terms", [q, v], [C]),
+        "actuator_jacobian": Function("actuator_jacobian", [q], [ca.jacobian(Q, u)]),
+        "generalized_forces": Function("generalized_forces", [q, u], [Q]),
+        "forward_dynamics": Function("forward_dynamics", [q, v, u], [v_dot]),
+        "configuration_rate": Function("configuration_rate", [q, v], [q_dot]),
+        "state_derivative": Function("state_derivative", [x, u], [ca.vertcat(q_dot, v_dot)]),
+        "momentum": Function("momentum", [q, v], [p_lin, L_I]),
+        "kinetic_energy": Function("kinetic_energy", [q, v], [ke]),
+        "body_poses": Function("body_poses", [q], [body_pos, body_rot]),
+        "body_cm_positions": Function("body_cm_positions", [q], [body_cm]),
+        "end_effector_poses": Function("end_effector_poses", [q], [ee_pos, ee_rot]),
     }
 
     # U&Y Eq. (15)-(20), per end effector; attitude rates phi_S are taken as the
@@ -277,10 +308,10 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
         ee_twist = ca.vertcat(r_cm_dot3 + S(T0 @ core._point_velocity(kin.r_ee[e])),
                               S(T0 @ core._body_rate(kin.ee_body[e])))
         J_full = ca.jacobian(ee_twist, v)
-        f[f"ee_jacobian_{e}"] = ca.Function(f"ee_jacobian_{e}", [q], [J_full[rows, :]])
-        f[f"generalized_jacobian_{e}"] = ca.Function(f"generalized_jacobian_{e}", [q], [J_star])
-        f[f"extended_jacobian_{e}"] = ca.Function(f"extended_jacobian_{e}", [q], [J_S_out, J_M_out])
-    f["inertia_matrices"] = ca.Function("inertia_matrices", [q], [IS_out, IM_out])
+        f[f"ee_jacobian_{e}"] = Function(f"ee_jacobian_{e}", [q], [J_full[rows, :]])
+        f[f"generalized_jacobian_{e}"] = Function(f"generalized_jacobian_{e}", [q], [J_star])
+        f[f"extended_jacobian_{e}"] = Function(f"extended_jacobian_{e}", [q], [J_S_out, J_M_out])
+    f["inertia_matrices"] = Function("inertia_matrices", [q], [IS_out, IM_out])
 
     # P&M Eq. (15)-(19): Euler-angle form, q_delta = (r_cm, delta, theta).
     qd = ca.SX.sym("q_delta", lay.nv)
@@ -309,10 +340,10 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
         [core.actuator_jacobian(T0d, qd_dot[:nt])], [core.theta, core.omega, core.theta_dot],
         [theta_d, v_of[nt:nt + nr], v_of[nt + nr:]])[0]
     Q_delta = Tmap.T @ (J_Q_delta.T @ u)  # Eq. (19)
-    f["mass_matrix_euler"] = ca.Function("mass_matrix_euler", [qd], [H_delta])
-    f["nonlinear_terms_euler"] = ca.Function("nonlinear_terms_euler", [qd, qd_dot], [C_delta])
-    f["generalized_forces_euler"] = ca.Function("generalized_forces_euler", [qd, u], [Q_delta])
-    f["euler_rate_matrix"] = ca.Function("euler_rate_matrix", [qd], [S0])
+    f["mass_matrix_euler"] = Function("mass_matrix_euler", [qd], [H_delta])
+    f["nonlinear_terms_euler"] = Function("nonlinear_terms_euler", [qd, qd_dot], [C_delta])
+    f["generalized_forces_euler"] = Function("generalized_forces_euler", [qd, u], [Q_delta])
+    f["euler_rate_matrix"] = Function("euler_rate_matrix", [qd], [S0])
 
     # Task-space rows for the controllers: P&M Eq. (20)-(21) in q_delta (MB1, TJ) and
     # Eq. (29)-(30) in v (MB2).  Row order: spacecraft CM position (nt), spacecraft
@@ -332,9 +363,9 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
 
     y_delta = task_rows_delta()
     J_delta = ca.jacobian(y_delta, qd)
-    f["task_rows_euler"] = ca.Function("task_rows_euler", [qd], [y_delta])
-    f["task_jacobian_euler"] = ca.Function("task_jacobian_euler", [qd], [J_delta])
-    f["task_jdot_qdot_euler"] = ca.Function("task_jdot_qdot_euler", [qd, qd_dot],
+    f["task_rows_euler"] = Function("task_rows_euler", [qd], [y_delta])
+    f["task_jacobian_euler"] = Function("task_jacobian_euler", [qd], [J_delta])
+    f["task_jdot_qdot_euler"] = Function("task_jdot_qdot_euler", [qd, qd_dot],
                                             [ca.jtimes(J_delta @ qd_dot, qd, qd_dot)])
 
     vel_rows = [r_cm_dot3[:nt] + S(T0 @ core._point_velocity(kin.r_C[0]))[:nt], omega]
@@ -343,8 +374,8 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
         vel_rows += [omega + sum((theta_dot[j] for j in kin.chain[b]), 0) for b in kin.ee_body]
     y_dot_v = ca.vertcat(*vel_rows)
     J_v = ca.jacobian(y_dot_v, v)
-    f["task_jacobian_velocity"] = ca.Function("task_jacobian_velocity", [q], [J_v])
-    f["task_jdot_v"] = ca.Function("task_jdot_v", [q, v], [ca.jtimes(J_v @ v, q, q_dot)])
+    f["task_jacobian_velocity"] = Function("task_jacobian_velocity", [q], [J_v])
+    f["task_jdot_v"] = Function("task_jdot_v", [q, v], [ca.jtimes(J_v @ v, q, q_dot)])
     return f
 
 

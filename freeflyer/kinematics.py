@@ -43,14 +43,14 @@ def outboard_mass_ratios(link_masses, total_mass: float) -> np.ndarray:
 class Barycentric:
     """Body-fixed barycentric vectors of one robot (P&M Eq. A1-A3).
 
-    ``e0`` (3,) in the spacecraft frame; per appendage ``mu`` (N_m + 1,),
-    ``e`` (N_m, 3) and ``v_tilde`` (N_m, N_m, 3) with ``v_tilde[i, k]`` the
-    vector of link k that enters the CM position of link i (both 0-based),
-    in link k's frame.  ``l_tilde[k]`` (N_m, 3) is the vector of link k that
-    enters the CM position of a body on another branch.
+    ``e0`` (3,) in the spacecraft frame; per appendage ``mu`` (N_m + 1 entries),
+    ``e`` (N_m vectors) and ``v_tilde[i][k]``, the vector of link k that enters
+    the CM position of link i (both 0-based), in link k's frame; ``l_tilde[k]`` is
+    the vector of link k that enters the CM position of a body on another branch.
+    Entries are numpy arrays for numeric masses or CasADi SX for symbolic ones.
     """
 
-    e0: np.ndarray
+    e0: object
     r0_tilde: list
     mu: list
     e: list
@@ -58,38 +58,55 @@ class Barycentric:
     l_tilde: list
 
 
-def barycentric_vectors(desc: RobotDescription) -> Barycentric:
+def barycentric_vectors(desc: RobotDescription, masses=None) -> Barycentric:
     """Barycentric vectors, P&M Eq. (A1)-(A3).
 
     ``e_i = l_i (1 - mu_i) + r_i mu_{i+1}`` (A2), ``e_0 = sum_m r_0^(m) mu_1^(m)``
     (A3), and (A1): ``r_k - e_k`` for k < i, ``-e_i`` for k = i, ``l_k - e_k``
     for k > i.  With ``l`` pointing from a link CM to its inboard joint and
     ``r`` to its outboard joint these give Eq. (3)-(4) exactly.
+
+    Parameters
+    ----------
+    desc : RobotDescription -- geometry
+    masses : sequence of float or SX, optional -- body masses (spacecraft first, then the
+        links in joint order); default the description's.  Symbolic masses let one
+        derivation serve every mass perturbation (model uncertainty, FMU parameters).
     """
-    M = desc.total_mass
-    mus, es, vts, lts, r0ts = [], [], [], [], []
-    e0 = np.zeros(3)
+    if masses is None:
+        masses = [desc.spacecraft.mass] + [link.mass for link in desc.links]
+    M = sum(masses[1:], masses[0])
+    link_masses = []
+    k = 1
     for app in desc.appendages:
-        mu = outboard_mass_ratios([link.mass for link in app.links], M)
+        link_masses.append(list(masses[k:k + len(app.links)]))
+        k += len(app.links)
+    mus, es, vts, lts, r0ts = [], [], [], [], []
+    e0 = 0.0 * desc.appendages[0].r0
+    for app, ms in zip(desc.appendages, link_masses):
+        mu = _outboard(ms, M)
         e0 = e0 + app.r0 * mu[0]
         mus.append(mu)
     for app, mu in zip(desc.appendages, mus):
         n = len(app.links)
-        e = np.array([link.l * (1 - mu[k]) + link.r * mu[k + 1] for k, link in enumerate(app.links)])
-        vt = np.zeros((n, n, 3))
-        for i in range(n):
-            for k, link in enumerate(app.links):
-                if k < i:
-                    vt[i, k] = link.r - e[k]
-                elif k == i:
-                    vt[i, k] = -e[k]
-                else:
-                    vt[i, k] = link.l - e[k]
+        e = [link.l * (1 - mu[k]) + link.r * mu[k + 1] for k, link in enumerate(app.links)]
+        vt = [[(link.r - e[k]) if k < i else (-e[k] if k == i else link.l - e[k])
+               for k, link in enumerate(app.links)] for i in range(n)]
         es.append(e)
         vts.append(vt)
-        lts.append(np.array([link.l - e[k] for k, link in enumerate(app.links)]))
+        lts.append([link.l - e[k] for k, link in enumerate(app.links)])
         r0ts.append(app.r0 - e0)
     return Barycentric(e0=e0, r0_tilde=r0ts, mu=mus, e=es, v_tilde=vts, l_tilde=lts)
+
+
+def _outboard(link_masses, total_mass):
+    """Eq. (A4) for numeric or symbolic masses: [mu_1, ..., mu_N, 0]."""
+    out = [0.0]
+    acc = 0.0
+    for m in reversed(link_masses):
+        acc = acc + m
+        out.append(acc / total_mass)
+    return out[::-1]
 
 
 @dataclass
@@ -116,14 +133,22 @@ class BodyKinematics:
     ee_body: list
 
 
+def _vec(x):
+    """A 3-vector of floats or of SX scalars as an SX column."""
+    if isinstance(x, np.ndarray) and x.dtype != object:
+        return ca.DM(x)
+    return ca.vertcat(*[x[i] for i in range(3)])
+
+
 def _mount_rotation(rpy: np.ndarray):
     return rot_z(float(rpy[2])) @ rot_y(float(rpy[1])) @ rot_x(float(rpy[0]))
 
 
-def body_kinematics(desc: RobotDescription, theta: ca.SX) -> BodyKinematics:
+def body_kinematics(desc: RobotDescription, theta: ca.SX, masses=None) -> BodyKinematics:
     """CM positions by the barycentric sums of P&M Eq. (3)-(4), link rotations,
-    joint axes (Eq. 7) and end-effector points, all in the spacecraft frame."""
-    bary = barycentric_vectors(desc)
+    joint axes (Eq. 7) and end-effector points, all in the spacecraft frame.
+    ``masses`` as in :func:`barycentric_vectors` (symbolic allowed)."""
+    bary = barycentric_vectors(desc, masses)
     R_0b = [ca.SX.eye(3)]
     chain = [[]]
     z_axes = []
@@ -146,10 +171,10 @@ def body_kinematics(desc: RobotDescription, theta: ca.SX) -> BodyKinematics:
 
     # Eq. (3): r_C0 = e0_tilde + sum_m sum_k l_tilde_k^(m), e0_tilde = -e0.
     def branch_sum(m):
-        return sum((R_links[m][k] @ ca.DM(bary.l_tilde[m][k]) for k in range(len(R_links[m]))), ca.SX.zeros(3))
+        return sum((R_links[m][k] @ _vec(bary.l_tilde[m][k]) for k in range(len(R_links[m]))), ca.SX.zeros(3))
 
     branch = [branch_sum(m) for m in range(len(desc.appendages))]
-    r_C = [ca.DM(-bary.e0) + sum(branch, ca.SX.zeros(3))]
+    r_C = [-_vec(bary.e0) + sum(branch, ca.SX.zeros(3))]
     r_frame = [r_C[0]]
     r_ee, ee_body = [], []
     body = 1
@@ -157,8 +182,8 @@ def body_kinematics(desc: RobotDescription, theta: ca.SX) -> BodyKinematics:
         others = sum((branch[jj] for jj in range(len(branch)) if jj != m), ca.SX.zeros(3))
         for i, link in enumerate(app.links):
             # Eq. (4): r_Ci = r0_tilde + sum_{j != m} sum_k l_tilde + sum_k v_tilde_ki
-            own = sum((R_links[m][k] @ ca.DM(bary.v_tilde[m][i, k]) for k in range(len(app.links))), ca.SX.zeros(3))
-            r_ci = ca.DM(bary.r0_tilde[m]) + others + own
+            own = sum((R_links[m][k] @ _vec(bary.v_tilde[m][i][k]) for k in range(len(app.links))), ca.SX.zeros(3))
+            r_ci = _vec(bary.r0_tilde[m]) + others + own
             r_C.append(r_ci)
             r_frame.append(r_ci + R_links[m][i] @ ca.DM(link.l))
             body += 1

@@ -12,7 +12,7 @@ from .control_mb1 import MB1Controller
 from .control_mb2 import MB2Controller
 from .control_tj import TJController
 from .planning import PlanningError
-from .robot import Robot, load_robot
+from .robot import load_robot
 from .uncertainty import perturbed_description
 
 __all__ = ["CONTROLLERS", "validate_settings", "run_maneuver"]
@@ -73,8 +73,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
     if level == 0.0:
         model = plant
     else:
-        desc = perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"]))
-        model = Robot(desc, backend="casadi")
+        model = plant.with_mass_properties(
+            perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"])))
     c = cfg["controller"]
     controller = CONTROLLERS[c["name"]](model, c["kp"], c["kd"], c.get("ki"))
     sc, p = cfg["scenario"], cfg["planner"]

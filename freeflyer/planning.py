@@ -113,6 +113,8 @@ class ParabolicProfile:
         -------
         pos, vel, acc : arrays of ``np.shape(t)``
         """
+        if np.ndim(t) == 0:
+            return tuple(np.asarray(c) for c in self._evaluate_scalar(float(t)))
         t = np.asarray(t, dtype=float)
         x0, v0, xf, vf = self.x0, self.v0, self.xf, self.vf
         t1, t2, tf, a1, a2 = self.t1, self.t2, self.tf, self.a1, self.a2
@@ -141,6 +143,22 @@ class ParabolicProfile:
             default=0.0,
         )
         return pos, vel, acc
+
+    def _evaluate_scalar(self, t: float):
+        """The same piecewise formulas for one time (the closed loop asks once per step)."""
+        x0, v0, xf, vf = self.x0, self.v0, self.xf, self.vf
+        t1, t2, tf, a1, a2 = self.t1, self.t2, self.tf, self.a1, self.a2
+        if t < 0.0:
+            return x0 + v0 * t, v0, 0.0
+        if t <= t1:
+            return x0 + v0 * t + 0.5 * a1 * t * t, v0 + a1 * t, a1
+        vc = self.v_coast
+        if t <= t2:
+            return x0 + v0 * t1 + 0.5 * a1 * t1 * t1 + vc * (t - t1), vc, 0.0
+        if t <= tf:
+            taud = tf - t
+            return xf - vf * taud - 0.5 * a2 * taud * taud, vf + a2 * taud, -a2
+        return xf + vf * (t - tf), vf, 0.0
 
 
 def _solve_direction(x0, v0, xf, vf, tf, a1, a2):
@@ -376,7 +394,10 @@ class ChasePlan:
         -------
         pos, vel, acc : (n, d) arrays (``(d,)`` for scalar ``t``), inertial
         """
-        scalar = np.ndim(t) == 0
+        if np.ndim(t) == 0:
+            p, v, a = (np.array(c) for c in zip(*(prof._evaluate_scalar(float(t)) for prof in self.translation)))
+            return self.x0_I + self.T0_0 @ p, self.T0_0 @ v, self.T0_0 @ a
+        scalar = False
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         p, v, a = (np.stack(c, axis=-1) for c in zip(*(prof.evaluate(tt) for prof in self.translation)))
         pos = self.x0_I + p @ self.T0_0.T

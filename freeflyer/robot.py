@@ -15,7 +15,7 @@ import numpy as np
 
 from . import codegen
 from .description import RobotDescription, load_description, parse_robot
-from .dynamics import Layout, derive_functions
+from .dynamics import Layout, derive_functions, mass_parameters
 from .rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
 
 __all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
@@ -75,11 +75,29 @@ class Robot:
         self.symbolic = derive_functions(description)
         compiled = None
         if backend in ("auto", "compiled"):
-            compiled = codegen.compile_functions(self.symbolic, prefix=f"ff_{_c_ident(description.name)}")
+            compiled = codegen.compile_functions(self.symbolic, prefix=f"ff_{_c_ident(description.name)}",
+                                                 key=_geometry_key(description))
             if compiled is None and backend == "compiled":
                 raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
         self.backend = "compiled" if compiled else "casadi"
-        self._f = compiled if compiled else {k: _CasadiCall(f) for k, f in self.symbolic.items()}
+        self._raw = compiled if compiled else {k: _CasadiCall(f) for k, f in self.symbolic.items()}
+        self._bind(mass_parameters(description))
+
+    def _bind(self, params: np.ndarray) -> None:
+        self.parameters = params
+        self._f = {name: _BoundCall(fn, params) for name, fn in self._raw.items()}
+
+    def with_mass_properties(self, description: RobotDescription) -> "Robot":
+        """The same robot (geometry, compiled code) with the masses and inertias of
+        ``description`` -- e.g. a controller's perturbed model (P&M §IV.2)."""
+        params = mass_parameters(description)
+        if params.shape != self.parameters.shape or description.n_joints != self.description.n_joints:
+            raise ValueError("with_mass_properties: the description must have the same bodies")
+        clone = object.__new__(Robot)
+        clone.__dict__.update({k: v for k, v in self.__dict__.items() if k not in ("actuator_limits", "task_row_index")})
+        clone.description = description
+        clone._bind(params)
+        return clone
 
     # ------------------------------------------------------------------ names
     @property
@@ -221,6 +239,25 @@ class Robot:
     def state_derivative(self, x, u) -> np.ndarray:
         """d/dt (q, v) for the state ``x = (q, v)`` (nq + nv,) under actuators u."""
         return self._f["state_derivative"](x, u)
+
+    def integrate(self, x, u, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12, h: float = 0.0):
+        """Advance the state ``x = (q, v)`` by ``dt`` with constant ``u``: adaptive
+        Dormand-Prince 5(4) in C (the FMU uses the same code).
+
+        Returns ``(x_next, h_next)``; pass ``h_next`` back as ``h`` to keep the step size.
+        """
+        if "integrate" in self._raw:
+            x_next, h_next, _ = self._raw["integrate"](x, u, self.parameters, dt, rtol, atol, h)
+            return x_next, h_next
+        from scipy.integrate import solve_ivp
+
+        sol = solve_ivp(lambda _t, xx: self.state_derivative(xx, u), (0.0, dt), x, method="RK45",
+                        rtol=rtol, atol=atol)
+        if not sol.success:
+            from .codegen import IntegrationError
+
+            raise IntegrationError(f"plant integrator: {sol.message}")
+        return sol.y[:, -1], 0.0
 
     def momentum(self, q, v) -> tuple[np.ndarray, np.ndarray]:
         """(linear (3,), angular about the system CM (3,)), inertial, U&Y Eq. (2)-(3)."""
@@ -374,6 +411,19 @@ class Robot:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, backend={self.backend!r})"
 
 
+class _BoundCall:
+    """A model function with the robot's mass-property vector appended to its inputs."""
+
+    __slots__ = ("fn", "p")
+
+    def __init__(self, fn, p):
+        self.fn = fn
+        self.p = p
+
+    def __call__(self, *args):
+        return self.fn(*args, self.p)
+
+
 class _CasadiCall:
     """Evaluate a CasADi Function with numpy in/out (the no-compiler fallback)."""
 
@@ -387,6 +437,16 @@ class _CasadiCall:
         arrs = [np.array(o.full()) for o in outs]
         arrs = [a.ravel() if a.shape[1] == 1 else a for a in arrs]
         return arrs[0] if len(arrs) == 1 else arrs
+
+
+def _geometry_key(desc: RobotDescription) -> str:
+    """What the generated code depends on: the geometry (masses and inertias are inputs)."""
+    parts = [str(desc.planar)]
+    for app in desc.appendages:
+        parts.append(repr((app.r0.tolist(), app.mount_rpy.tolist())))
+        for link in app.links:
+            parts.append(repr((link.l.tolist(), link.r.tolist(), link.axis.tolist(), link.twist)))
+    return "|".join(parts)
 
 
 def _c_ident(name: str) -> str:

@@ -51,7 +51,7 @@ class SimConf:
     t_final: float = 20.0
     control_rate: float = 100.0
     output_rate: float = 20.0
-    rtol: float = 1e-9
+    rtol: float = 1e-10
     plant: str = "native"
 
 

@@ -1,5 +1,5 @@
 t_final: 20.0        # s; t_f = 15 s plus 5 s to show the errors vanish
 control_rate: 100.0  # Hz, zero-order hold (not given in the paper)
 output_rate: 20.0    # Hz, rows in results.parquet
-rtol: 1.0e-9         # DOP853 between control updates
+rtol: 1.0e-10        # Dormand-Prince 5(4) between control updates (atol 1e-12)
 plant: native        # native | fmu (FMU plant: later issue)
