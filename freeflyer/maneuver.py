@@ -6,6 +6,7 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
+from .attitude_slew import AttitudeSlewScenario, SlewSettings
 from .capture import CaptureScenario, CaptureSettings
 from .closed_loop import run_closed_loop
 from .control_mb1 import MB1Controller
@@ -28,19 +29,34 @@ def _positive(value, key, allow_zero=False):
     return arr
 
 
+def controller_gains(cfg: Mapping[str, Any]) -> tuple[str, dict]:
+    """(config key prefix, gains) for this scenario: ``controller.gains_by_scenario.<name>``
+    when present, else ``controller.kp/kd/ki`` (the pm_capture gains of §IV.2)."""
+    c = cfg["controller"]
+    name = cfg["scenario"]["name"]
+    by = c.get("gains_by_scenario") or {}
+    if name in by:
+        return f"controller.gains_by_scenario.{name}", by[name]
+    return "controller", c
+
+
 def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     """One-line ValueError naming the key for gains, planner, uncertainty and sim values."""
     c = cfg["controller"]
     if c["name"] not in CONTROLLERS:
         raise ValueError(f"controller.name: unknown controller {c['name']!r} (have {', '.join(CONTROLLERS)})")
+    prefix, gains = controller_gains(cfg)
     for key in ("kp", "kd"):
-        arr = _positive(c[key], f"controller.{key}")
+        arr = _positive(gains[key], f"{prefix}.{key}")
         if arr.size != n_outputs:
-            raise ValueError(f"controller.{key}: needs {n_outputs} gains (got {arr.size})")
-    if c.get("ki") is not None:
-        arr = _positive(c["ki"], "controller.ki", allow_zero=True)
+            raise ValueError(f"{prefix}.{key}: needs {n_outputs} gains (got {arr.size})")
+    if gains.get("ki") is not None:
+        arr = _positive(gains["ki"], f"{prefix}.ki", allow_zero=True)
         if arr.size != n_outputs:
-            raise ValueError(f"controller.ki: needs {n_outputs} gains (got {arr.size})")
+            raise ValueError(f"{prefix}.ki: needs {n_outputs} gains (got {arr.size})")
+    kind = cfg["scenario"]["kind"]
+    if kind not in ("capture", "slew"):
+        raise ValueError(f"scenario.kind: unknown scenario kind {kind!r} (have capture, slew)")
     p = cfg["planner"]
     _positive(p["a1"], "planner.a1")
     _positive(p["a1_rot"], "planner.a1_rot")
@@ -52,12 +68,15 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     if not 0 < p["reach_margin"] <= 1:
         raise ValueError(f"planner.reach_margin: must be in (0, 1] (got {p['reach_margin']})")
     _positive(cfg["scenario"]["t_f"], "scenario.t_f")
+    _positive(cfg["scenario"]["duration"], "scenario.duration")
     level = cfg["uncertainty"]["level"]
     if not 0.0 <= level < 1.0:
         raise ValueError(f"uncertainty.level: must be in [0, 1) (got {level})")
     s = cfg["sim"]
-    for key in ("t_final", "control_rate", "output_rate", "rtol"):
+    for key in ("control_rate", "output_rate", "rtol"):
         _positive(s[key], f"sim.{key}")
+    if s.get("t_final") is not None:
+        _positive(s["t_final"], "sim.t_final")
     if s["plant"] not in ("native",):
         raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native)")
 
@@ -75,9 +94,26 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
     else:
         model = plant.with_mass_properties(
             perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"])))
-    c = cfg["controller"]
-    controller = CONTROLLERS[c["name"]](model, c["kp"], c["kd"], c.get("ki"))
+    _, gains = controller_gains(cfg)
+    controller = CONTROLLERS[cfg["controller"]["name"]](model, gains["kp"], gains["kd"], gains.get("ki"))
+    scenario = build_scenario(plant, cfg)
+    s = cfg["sim"]
+    t_final = float(s["t_final"] if s.get("t_final") is not None else cfg["scenario"]["duration"])
+    result = run_closed_loop(plant, controller, scenario, t_final, 1.0 / float(s["control_rate"]),
+                             1.0 / float(s["output_rate"]), rtol=float(s["rtol"]))
+    frame = pd.DataFrame(result.columns)
+    info = {"status": result.status, "message": result.message,
+            "saturation_counts": result.saturation_counts,
+            "capture_start": {k: float(v) for k, v in getattr(scenario, "t_switch", {}).items()}}
+    return frame, info
+
+
+def build_scenario(plant, cfg: Mapping[str, Any]):
+    """The scenario object for ``cfg["scenario"]`` (kind capture or slew)."""
     sc, p = cfg["scenario"], cfg["planner"]
+    if sc["kind"] == "slew":
+        return AttitudeSlewScenario(plant, SlewSettings(delta0_deg=tuple(sc["delta0_deg"]),
+                                                        deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"])))
     settings = CaptureSettings(
         x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
         omega0=float(sc["omega0"]), t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),
@@ -86,14 +122,6 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
         grasp_half_width=float(p["grasp_half_width"]), grasp_misalignment_deg=float(p["grasp_misalignment_deg"]),
         reach_margin=float(p["reach_margin"]))
     try:
-        scenario = CaptureScenario(plant, settings)
+        return CaptureScenario(plant, settings)
     except PlanningError as exc:
         raise ValueError(f"planner: {exc}") from None
-    s = cfg["sim"]
-    result = run_closed_loop(plant, controller, scenario, float(s["t_final"]), 1.0 / float(s["control_rate"]),
-                             1.0 / float(s["output_rate"]), rtol=float(s["rtol"]))
-    frame = pd.DataFrame(result.columns)
-    info = {"status": result.status, "message": result.message,
-            "saturation_counts": result.saturation_counts,
-            "capture_start": {k: float(v) for k, v in scenario.t_switch.items()}}
-    return frame, info

@@ -9,11 +9,19 @@ from omegaconf import MISSING
 
 
 @dataclass
+class GainsConf:
+    kp: list[float] = MISSING
+    kd: list[float] = MISSING
+    ki: Optional[list[float]] = None
+
+
+@dataclass
 class ControllerConf:
     name: str = MISSING
     kp: list[float] = MISSING
     kd: list[float] = MISSING
     ki: Optional[list[float]] = None
+    gains_by_scenario: dict[str, GainsConf] = field(default_factory=dict)
 
 
 @dataclass
@@ -38,17 +46,23 @@ class UncertaintyConf:
 @dataclass
 class ScenarioConf:
     name: str = MISSING
+    kind: str = MISSING          # capture | slew
     robot: str = MISSING
-    x_obj0: list[float] = MISSING
-    v_obj0: list[float] = MISSING
-    v0: list[float] = MISSING
-    omega0: float = 0.0
+    duration: float = MISSING    # s simulated (sim.t_final overrides when set)
     t_f: float = MISSING
+    # kind = capture (P&M §IV)
+    x_obj0: Optional[list[float]] = None
+    v_obj0: Optional[list[float]] = None
+    v0: Optional[list[float]] = None
+    omega0: float = 0.0
+    # kind = slew (P&M Fig. 2)
+    delta0_deg: Optional[list[float]] = None
+    deltaf_deg: Optional[list[float]] = None
 
 
 @dataclass
 class SimConf:
-    t_final: float = 20.0
+    t_final: Optional[float] = None
     control_rate: float = 100.0
     output_rate: float = 20.0
     rtol: float = 1e-10

@@ -108,3 +108,17 @@ def test_run_pipeline_rejects_unknown_controller(tmp_path):
                           capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
     assert proc.returncode != 0
     assert "Available options in 'controller'" in proc.stderr and "mb1" in proc.stderr
+
+
+@pytest.mark.parametrize("controller", ["mb1", "mb2"])
+def test_euler_singularity_fig2(controller):
+    """P&M Fig. 2: through the beta = 90 deg representational singularity at 4.75 s MB1's
+    attitude error grows (or MB1 fails), MB2 keeps tracking."""
+    frame, info = run_maneuver(_cfg(["scenario=pm_3d_singularity", f"controller={controller}"]))
+    before = frame[frame.t <= 4.5].sc_att_err.max()
+    after = frame[frame.t >= 5.0].sc_att_err.max() if len(frame[frame.t >= 5.0]) else np.inf
+    assert before < np.radians(0.01)  # both track before the singularity
+    if controller == "mb1":
+        assert info["status"] == "failed" or after > np.radians(1.0)
+    else:
+        assert info["status"] == "ok" and after < np.radians(0.01)

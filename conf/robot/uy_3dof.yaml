@@ -7,9 +7,9 @@ spacecraft:
   mass: 2000.0                     # kg, Table I
   inertia: [1400.0, 1400.0, 2040.0]  # kg m^2, I_x I_y I_z, Table I (principal axes = satellite axes)
   # U&Y's satellite is free-floating and has no actuator limits; these are our choice for the
-  # thruster-actuated variant (pm_3d_singularity): 100 N and 100 N m per axis.
+  # thruster-actuated variant (pm_3d_singularity): 100 N and 500 N m per axis.
   max_force: [100.0, 100.0, 100.0]
-  max_torque: [100.0, 100.0, 100.0]
+  max_torque: [500.0, 500.0, 500.0]
 appendages:
   - name: arm
     # Table I gives l = 3.5 m for link 0: read as |satellite CM -> joint 1|. Direction not given:

@@ -1,4 +1,4 @@
-t_final: 20.0        # s; t_f = 15 s plus 5 s to show the errors vanish
+t_final: null        # s; null = the scenario's duration
 control_rate: 100.0  # Hz, zero-order hold (not given in the paper)
 output_rate: 20.0    # Hz, rows in results.parquet
 rtol: 1.0e-10        # Dormand-Prince 5(4) between control updates (atol 1e-12)
