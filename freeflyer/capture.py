@@ -43,6 +43,9 @@ class CaptureSettings:
     reach_margin: float = 0.95             # fraction of the arm length counted as reachable
     capture_arms: tuple = ("arm1", "arm2")
     attitude_appendage: str = "antenna"
+    replan_tolerance: float = 0.02         # m, measured target off its predicted path -> replan (§IV.1)
+    target_dv_time: float | None = None    # s, the target's velocity changes by target_dv then (a test of replanning)
+    target_dv: tuple = (0.0, 0.0)          # m/s, inertial
 
 
 def _rot2(a):
@@ -64,47 +67,84 @@ class CaptureScenario:
             if name not in [a.name for a in d.appendages]:
                 raise ValueError(f"scenario.capture_arms: unknown appendage {name!r}")
         self.q0, self.v0 = self._initial_state()
-        poses = plant.body_poses(self.q0)
-        self.x0_I = poses[plant.body_names[0]][0][:2]
-        theta0 = self.q0[2]
-        T00 = _rot2(theta0)
+        self.x0_I = plant.body_poses(self.q0)[plant.body_names[0]][0][:2]
+        T00 = _rot2(self.q0[2])
         x_obj0 = np.asarray(settings.x_obj0_B, float)
         v_rel = np.asarray(settings.v_obj0_B, float)
         v0_B = np.asarray(settings.v0_B, float)
+        # Eq. (40) adds v_0 to the measured relative velocity: the target's inertial velocity.
         self.v_obj_I = T00 @ (v_rel + v0_B)
         self.x_obj_I0 = self.x0_I + T00 @ x_obj0
-        heading = float(np.arctan2(self.v_obj_I[1], self.v_obj_I[0]))
-        self.theta_f = heading - np.pi / 2 + np.radians(settings.grasp_misalignment_deg)
-        a1 = np.asarray(settings.a1, float)
-        self.plan = plan_chase(self.x0_I, theta0, v0_B, x_obj0, v_rel, settings.t_f, a1,
-                               settings.decel_ratio * a1, settings.standoff,
-                               theta_f=self.theta_f, a1_rot=settings.a1_rot,
-                               a2_rot=settings.decel_ratio_rot * settings.a1_rot, omega0=settings.omega0,
-                               omega_f=0.0, tf_rot=settings.rot_time_fraction * settings.t_f)
         self.antenna_angle = float(plant.task_rows_euler(self.q0)[plant.task_row_index[f"{settings.attitude_appendage}_attitude"][0]])
+        self.segments: dict[str, QuinticSegment] = {}
+        self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
+                          for arm in settings.capture_arms}
+        self.replans: list[float] = []
+        self._plan(0.0, self.x0_I, self.q0[2], v0_B, settings.omega0, x_obj0, v_rel)
+
+    def _plan(self, t_now, x_sc_I, theta, v_sc_B, omega, x_obj_B, v_obj_rel_B):
+        """Chase plan from the current spacecraft state and the target as the camera sees it
+        (relative position and velocity in the current spacecraft frame), Eq. (40)-(43)."""
+        s = self.s
+        T = _rot2(theta)
+        v_obj_I = T @ (v_obj_rel_B + v_sc_B)
+        x_obj_I = x_sc_I + T @ x_obj_B
+        heading = float(np.arctan2(v_obj_I[1], v_obj_I[0]))
+        # symmetric grasp: the symmetry axis (body +y, between the arms) along the target motion
+        self.theta_f = heading - np.pi / 2 + np.radians(s.grasp_misalignment_deg)
+        a1 = np.asarray(s.a1, float)
+        remaining = s.t_f - t_now
+        rot_remaining = max(s.rot_time_fraction * s.t_f - t_now, 0.5 * remaining)
+        self.plan_t0 = t_now
+        self.predicted = (t_now, x_obj_I, v_obj_I)
+        def chase(decel_ratio, decel_ratio_rot):
+            return plan_chase(x_sc_I, theta, v_sc_B, x_obj_B, v_obj_rel_B, remaining, a1, decel_ratio * a1,
+                              s.standoff, theta_f=theta + float(wrap_angle(self.theta_f - theta)), a1_rot=s.a1_rot,
+                              a2_rot=decel_ratio_rot * s.a1_rot, omega0=omega, omega_f=0.0,
+                              tf_rot=rot_remaining)
+
+        try:
+            self.plan = chase(s.decel_ratio, s.decel_ratio_rot)
+        except PlanningError:
+            if t_now == 0.0:
+                raise
+            # A replan from mid-course may need to brake harder than the gentle a2 chosen for the
+            # grasp; a1 is the thrusters' capability, so allow a2 up to a1 before giving up.
+            self.plan = chase(1.0, 1.0)
         self.grasp_tf = {}
         self.t_switch = {}
         ex = _rot2(self.theta_f) @ np.array([1.0, 0.0])
-        p_obj_tf = self.target_position(settings.t_f)
-        t_grid = np.linspace(0.0, settings.t_f, 1501)
-        for sign, arm in zip((1.0, -1.0), settings.capture_arms):
-            app = next(a for a in d.appendages if a.name == arm)
-            self.grasp_tf[arm] = p_obj_tf + sign * settings.grasp_half_width * ex
-            reach = settings.reach_margin * sum(np.linalg.norm(l.r - l.l) for l in app.links)
+        p_obj_tf = x_obj_I + v_obj_I * remaining
+        t_grid = np.linspace(t_now, s.t_f, 1501)
+        for sign, arm in zip((1.0, -1.0), s.capture_arms):
+            app = next(a for a in self.robot.description.appendages if a.name == arm)
+            self.grasp_tf[arm] = p_obj_tf + sign * s.grasp_half_width * ex
+            reach = s.reach_margin * sum(np.linalg.norm(link.r - link.l) for link in app.links)
             shoulder_B = app.r0[:2]
 
             def shoulder(t, shoulder_B=shoulder_B):
-                pos, _, _ = self.plan.evaluate(t)
-                return pos + _rot2(self.plan.evaluate_rotation(t)[0]) @ shoulder_B
+                pos, _, _ = self.plan.evaluate(t - t_now)
+                return pos + _rot2(self.plan.evaluate_rotation(t - t_now)[0]) @ shoulder_B
 
             grasp = self.grasp_tf[arm]
             try:
                 self.t_switch[arm] = first_time_in_reach(shoulder, lambda t, g=grasp: g, 0.0, reach, t_grid)
             except PlanningError as exc:
-                raise PlanningError(f"planner: {arm} can never reach its grasp point: {exc}") from None
-        self.segments: dict[str, QuinticSegment] = {}
-        self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
-                          for arm in settings.capture_arms}
+                raise PlanningError(f"{arm} can never reach its grasp point: {exc}") from None
+
+    def _maybe_replan(self, t, q, v):
+        """Replan the chase when the measured target leaves its predicted path by more than
+        ``replan_tolerance`` (only during the chase: once an arm reaches, the plan stands)."""
+        t0, x0, v0 = self.predicted
+        measured = self.target_position(t)
+        if np.linalg.norm(measured - (x0 + v0 * (t - t0))) <= self.s.replan_tolerance or self.segments:
+            return
+        r = self.robot
+        x_sc = r.body_poses(q)[r.body_names[0]][0][:2]
+        v_sc = (r.task_jacobian_velocity(q) @ v)[r.task_row_index["spacecraft_position"]]
+        T = _rot2(q[2])
+        self._plan(t, x_sc, q[2], T.T @ v_sc, v[2], T.T @ (measured - x_sc), T.T @ (self.target_velocity(t) - v_sc))
+        self.replans.append(float(t))
 
     # ------------------------------------------------------------------ setup
     def _initial_state(self):
@@ -122,19 +162,30 @@ class CaptureScenario:
         return self.q0.copy(), self.v0.copy()
 
     def target_position(self, t):
-        return self.x_obj_I0 + self.v_obj_I * t
+        """The target's true inertial position (what the camera measures, relative to the spacecraft)."""
+        p = self.x_obj_I0 + self.v_obj_I * t
+        if self.s.target_dv_time is not None and t > self.s.target_dv_time:
+            p = p + np.asarray(self.s.target_dv, float) * (t - self.s.target_dv_time)
+        return p
+
+    def target_velocity(self, t):
+        v = self.v_obj_I.copy()
+        if self.s.target_dv_time is not None and t > self.s.target_dv_time:
+            v = v + np.asarray(self.s.target_dv, float)
+        return v
 
     # --------------------------------------------------------------- reference
     def phase_of(self, t) -> str:
         return "capture" if any(t >= ts for ts in self.t_switch.values()) else "chase"
 
     def reference(self, t, q, v):
+        self._maybe_replan(t, q, v)
         r = self.robot
         idx = r.task_row_index
         rows, angular, labels = [], [], []
         y, yd, ydd = [], [], []
-        pos, vel, acc = self.plan.evaluate(t)
-        th, w, a = self.plan.evaluate_rotation(t)
+        pos, vel, acc = self.plan.evaluate(t - self.plan_t0)
+        th, w, a = self.plan.evaluate_rotation(t - self.plan_t0)
         for k in range(2):
             rows.append(("task", idx["spacecraft_position"][k])); angular.append(False); labels.append("xy"[k] + "0")
         y += list(pos); yd += list(vel); ydd += list(acc)
@@ -167,8 +218,9 @@ class CaptureScenario:
             p0 = r.task_rows_euler(q)[rows]
             v0 = (r.task_jacobian_velocity(q) @ v)[rows]
             t_end = max(self.s.t_f, t + 1e-3)
-            seg = QuinticSegment(p0, v0, np.zeros(2), self.grasp_tf[arm] + self.v_obj_I * (t_end - self.s.t_f),
-                                 self.v_obj_I, np.zeros(2), t, t_end)
+            v_obj = self.predicted[2]
+            seg = QuinticSegment(p0, v0, np.zeros(2), self.grasp_tf[arm] + v_obj * (t_end - self.s.t_f),
+                                 v_obj, np.zeros(2), t, t_end)
             self.segments[arm] = seg
         return seg
 
@@ -178,7 +230,7 @@ class CaptureScenario:
         r = plant
         y = r.task_rows_euler(q)
         out = {}
-        th_des, _, _ = self.plan.evaluate_rotation(t)
+        th_des, _, _ = self.plan.evaluate_rotation(t - self.plan_t0)
         out["sc_att_err"] = float(abs(wrap_angle(th_des - q[2])))
         d = r.description
         home = r.home_configuration()

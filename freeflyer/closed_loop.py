@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from .codegen import IntegrationError
 from .control_common import ControlError, allocate, saturate, state_in_model
+from .planning import PlanningError
 
 __all__ = ["ClosedLoopResult", "run_closed_loop"]
 
@@ -69,7 +70,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             if not np.all(np.isfinite(u_cmd)):
                 raise ControlError("actuator command is not finite")
             u, clipped = saturate(u_cmd, limits)
-        except ControlError as exc:
+        except (ControlError, PlanningError) as exc:
             result.status, result.message = "failed", f"t = {t:.3f} s: {exc}"
             break
         except FloatingPointError as exc:

@@ -63,6 +63,7 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     _positive(p["decel_ratio"], "planner.decel_ratio")
     _positive(p["decel_ratio_rot"], "planner.decel_ratio_rot")
     _positive(p["standoff"], "planner.standoff", allow_zero=True)
+    _positive(p["replan_tolerance"], "planner.replan_tolerance")
     if not 0 < p["rot_time_fraction"] <= 1:
         raise ValueError(f"planner.rot_time_fraction: must be in (0, 1] (got {p['rot_time_fraction']})")
     if not 0 < p["reach_margin"] <= 1:
@@ -104,7 +105,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
     frame = pd.DataFrame(result.columns)
     info = {"status": result.status, "message": result.message,
             "saturation_counts": result.saturation_counts,
-            "capture_start": {k: float(v) for k, v in getattr(scenario, "t_switch", {}).items()}}
+            "capture_start": {k: float(v) for k, v in getattr(scenario, "t_switch", {}).items()},
+            "replans": list(getattr(scenario, "replans", []))}
     return frame, info
 
 
@@ -120,7 +122,9 @@ def build_scenario(plant, cfg: Mapping[str, Any]):
         a1_rot=float(p["a1_rot"]), decel_ratio_rot=float(p["decel_ratio_rot"]),
         rot_time_fraction=float(p["rot_time_fraction"]), standoff=float(p["standoff"]),
         grasp_half_width=float(p["grasp_half_width"]), grasp_misalignment_deg=float(p["grasp_misalignment_deg"]),
-        reach_margin=float(p["reach_margin"]))
+        reach_margin=float(p["reach_margin"]), replan_tolerance=float(p["replan_tolerance"]),
+        target_dv_time=None if sc.get("target_dv_time") is None else float(sc["target_dv_time"]),
+        target_dv=tuple(sc.get("target_dv") or (0.0, 0.0)))
     try:
         return CaptureScenario(plant, settings)
     except PlanningError as exc:

@@ -57,7 +57,8 @@ def _g(x) -> str:
 class ParabolicProfile:
     """One-axis accelerate / coast / decelerate profile, P&M §IV.1.
 
-    Segments (``s = sign(a1)``; ``a1`` and ``a2`` carry the same sign)::
+    Segments (``s = sign(a1)``; ``a1`` and ``a2`` carry the same sign for the paper's
+    accelerate / decelerate plan, opposite signs for a replan that pushes the same way twice)::
 
         0  <= t <= t1 : acceleration  +a1   (velocity v0 -> vc = v0 + a1 t1)
         t1 <= t <= t2 : acceleration  0     (coast at vc)
@@ -284,6 +285,12 @@ def plan_parabolic(x0, v0, xf, vf, tf, a1, a2, *, axis: str = "x") -> ParabolicP
     other = _solve_direction(x0, v0, xf, vf, tf, -s * a1, -s * a2)
     if not isinstance(other, str):
         return ParabolicProfile(x0, v0, xf, vf, other[0], other[1], tf, -s * a1, -s * a2, axis)
+    # A replan from a moving state may need both segments to push the same way (e.g. brake,
+    # coast, brake again): the same quadratic with the last segment's sign flipped.
+    for sa1, sa2 in ((s, -s), (-s, s)):
+        mixed = _solve_direction(x0, v0, xf, vf, tf, sa1 * a1, sa2 * a2)
+        if not isinstance(mixed, str):
+            return ParabolicProfile(x0, v0, xf, vf, mixed[0], mixed[1], tf, sa1 * a1, sa2 * a2, axis)
     raise fail(f"{primary} (and reversed direction: {other})")
 
 

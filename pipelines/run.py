@@ -22,7 +22,8 @@ def execute(cfg: DictConfig, out_dir: Path) -> dict:
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})")
     meta = {"config": OmegaConf.to_yaml(cfg), "status": info["status"], "message": info["message"],
             "seed": str(cfg.uncertainty.seed), "saturation_counts": json.dumps(info["saturation_counts"]),
-            "capture_start": json.dumps(info["capture_start"]), **provenance()}
+            "capture_start": json.dumps(info["capture_start"]), "replans": json.dumps(info["replans"]),
+            **provenance()}
     write_results(out_dir / "results.parquet", frame, meta)
     return info
 

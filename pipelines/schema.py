@@ -35,6 +35,7 @@ class PlannerConf:
     standoff: float = 1.0
     grasp_half_width: float = 0.1
     reach_margin: float = 0.95
+    replan_tolerance: float = 0.02
 
 
 @dataclass
@@ -55,6 +56,8 @@ class ScenarioConf:
     v_obj0: Optional[list[float]] = None
     v0: Optional[list[float]] = None
     omega0: float = 0.0
+    target_dv_time: Optional[float] = None   # s: the target's velocity changes by target_dv (replanning test)
+    target_dv: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # kind = slew (P&M Fig. 2)
     delta0_deg: Optional[list[float]] = None
     deltaf_deg: Optional[list[float]] = None

@@ -122,3 +122,15 @@ def test_euler_singularity_fig2(controller):
         assert info["status"] == "failed" or after > np.radians(1.0)
     else:
         assert info["status"] == "ok" and after < np.radians(0.01)
+
+
+def test_target_change_triggers_replan_and_capture_still_meets_target():
+    """§IV.1: 'Should its trajectory change significantly, a new spacecraft chase trajectory
+    would be re-planned'. The target speeds up at 3 s; the chase is replanned and the grasp
+    points still meet the (new) target motion at t_f."""
+    frame, info = run_maneuver(_cfg(["scenario.target_dv_time=3.0", "scenario.target_dv=[0.01,0.0]"]))
+    assert info["status"] == "ok"
+    assert len(info["replans"]) >= 1 and 3.0 < info["replans"][0] < 6.0
+    end = frame[frame.t >= 15.5]
+    # after t_f the end effectors move with the target: errors to their (replanned) references vanish
+    assert end.ee_pos_err_arm1_ee.max() < 1e-3 and end.ee_pos_err_arm2_ee.max() < 1e-3

@@ -8,3 +8,4 @@ grasp_misalignment_deg: 0.0 # deg; Fig. 5(b) uses 5
 standoff: 1.0               # m, |^0r| of Eq. (40); not given in the paper: capture then starts at ~11.5 s, as the paper's 11 < t < 15 s
 grasp_half_width: 0.1       # m, grasp points either side of the point target (not given in the paper)
 reach_margin: 0.95          # fraction of the arm length that counts as reachable workspace
+replan_tolerance: 0.02      # m: replan the chase when the measured target is this far off its predicted path
