@@ -2,6 +2,7 @@
 between updates by the adaptive Dormand-Prince 5(4) integrator of :meth:`Robot.integrate`."""
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,6 +12,7 @@ from .planning import PlanningError
 
 __all__ = ["ClosedLoopResult", "run_closed_loop"]
 
+_LOG = logging.getLogger("freeflyer.control")
 _DIVERGED_SPEED = 1e3  # |v| beyond this (m/s or rad/s) is not a maneuver any more
 
 
@@ -77,12 +79,15 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break
         for name, c in zip(names, clipped):
+            if c and result.saturation_counts[name] == 0:
+                _LOG.info("t = %.3f s: actuator %s saturated at its limit", t, name)
             result.saturation_counts[name] += int(c)
         if k % every == 0:
             row = {"t": t, "phase": phase}
             row.update({f"q_{n}": val for n, val in zip(plant.coordinate_names, q)})
             row.update({f"v_{n}": val for n, val in zip(plant.velocity_names, v)})
             row.update({f"u_{n}": val for n, val in zip(names, u)})
+            row["n_saturated"] = int(clipped.sum())
             row.update(scenario.sample(t, q, v, plant))
             result.append(row)
         if k == n_steps:

@@ -38,12 +38,13 @@ def find_c_compiler() -> str | None:
     return None
 
 
-def generate_source(functions: dict[str, ca.Function], prefix: str) -> str:
-    """C source of ``functions``; each symbol is ``<prefix>_<name>``."""
+def generate_source(functions: dict[str, ca.Function], prefix: str = "model") -> str:
+    """C source of ``functions``; each C symbol is the Function's name.  Functions that
+    call others (compositions) share their code instead of repeating it."""
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(f"{prefix}.c", {"with_header": False})
-        for name, fn in functions.items():
-            cg.add(densified(fn, f"{prefix}_{name}"))
+        for fn in functions.values():
+            cg.add(fn)
         cg.generate(tmp + os.sep)
         return Path(tmp, f"{prefix}.c").read_text()
 
@@ -51,13 +52,6 @@ def generate_source(functions: dict[str, ca.Function], prefix: str) -> str:
 def integrator_source() -> str:
     """C source of the adaptive Dormand-Prince integrator (shared with the FMU)."""
     return (Path(__file__).parent / "csrc" / "ff_integrator.c").read_text()
-
-
-def densified(fn: ca.Function, name: str) -> ca.Function:
-    """Same function under ``name`` with dense outputs, so C buffers hold full matrices."""
-    ins = fn.sx_in()
-    outs = fn.call(ins)
-    return ca.Function(name, ins, [ca.densify(o) for o in outs], fn.name_in(), fn.name_out())
 
 
 def _code_fingerprint() -> str:
@@ -99,9 +93,9 @@ def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff",
                 raise RuntimeError(f"C compilation of the model failed: {proc.stderr.strip().splitlines()[:3]}")
             os.replace(out, lib_path)  # atomic: concurrent workers never load a partial library
     lib = ctypes.CDLL(str(lib_path))
-    wrapped = {name: CompiledFunction(lib, f"{prefix}_{name}", fn) for name, fn in functions.items()}
+    wrapped = {name: CompiledFunction(lib, fn.name(), fn) for name, fn in functions.items()}
     if "state_derivative" in functions:
-        wrapped["integrate"] = CompiledIntegrator(lib, f"{prefix}_state_derivative", functions["state_derivative"])
+        wrapped["integrate"] = CompiledIntegrator(lib, functions["state_derivative"].name(), functions["state_derivative"])
     return wrapped
 
 
@@ -167,13 +161,17 @@ class CompiledIntegrator:
         self._u = np.zeros(fn.size1_in(1))
         self._p = np.zeros(fn.size1_in(2))
         self._work = np.zeros(9 * self.nx)
+        self._arg = (ctypes.c_void_p * max(int(sz[0].value), 3))()
+        self._res = (ctypes.c_void_p * max(int(sz[1].value), 1))()
         self._iw = (ctypes.c_longlong * max(int(sz[2].value), 1))()
         self._w = (ctypes.c_double * max(int(sz[3].value), 1))()
+        self._mem = (ctypes.c_void_p * 4)(ctypes.addressof(self._arg), ctypes.addressof(self._res),
+                                          ctypes.addressof(self._iw), ctypes.addressof(self._w))
         self._h = ctypes.c_double(0.0)
         self._steps = ctypes.c_int(0)
         dp = ctypes.POINTER(ctypes.c_double)
         self._fn.argtypes = [ctypes.c_void_p, ctypes.c_int, dp, dp, dp, ctypes.c_double, ctypes.c_double,
-                             ctypes.c_double, dp, ctypes.c_int, dp, ctypes.c_void_p, ctypes.c_void_p,
+                             ctypes.c_double, dp, ctypes.c_int, dp, ctypes.c_void_p,
                              ctypes.POINTER(ctypes.c_int)]
         self._ptr = [a.ctypes.data_as(dp) for a in (self._u, self._p, self._x, self._work)]
 
@@ -185,7 +183,7 @@ class CompiledIntegrator:
         self._h.value = h
         pu, pp, px, pw = self._ptr
         status = self._fn(self._rhs, self.nx, pu, pp, px, dt, rtol, atol, ctypes.byref(self._h), max_steps,
-                          pw, self._iw, self._w, ctypes.byref(self._steps))
+                          pw, self._mem, ctypes.byref(self._steps))
         if status:
             raise IntegrationError(f"plant integrator: {_INTEGRATOR_STATUS.get(status, status)}")
         return self._x.copy(), self._h.value, self._steps.value

@@ -29,7 +29,7 @@ import numpy as np
 
 from .description import RobotDescription
 from .kinematics import body_kinematics
-from .rotations import euler_rate_matrix, euler_to_matrix, quat_rate, quat_to_matrix, rot_z, skew
+from .rotations import euler_rate_matrix, euler_to_matrix, euler_to_quat, quat_rate, quat_to_matrix, rot_z
 
 __all__ = ["Layout", "derive_functions", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
 
@@ -143,16 +143,14 @@ class _Core:
         self.I_B = [R @ I @ R.T for R, I in zip(self.kin.R_0b, self.inertias)]
 
     def _build_mass_matrix(self):
-        """H_r(theta) from T1 of P&M Eq. (8c) written as w^T H_r w / 2."""
-        n = self.w.shape[0]
-        H = ca.SX.zeros(n, n)
+        """T1 of P&M Eq. (8c) from the body velocities (Eq. 5-7); p_w = dT1/dw and
+        H_r(theta) = d^2 T1 / dw^2, so that T1 = w^T H_r w / 2 (Eq. 9)."""
+        T1 = 0
         for m, v, om, I in zip(self.masses, self.v_C, self.omega_b, self.I_B):
-            Jv = ca.jacobian(v, self.w)
-            Jw = ca.jacobian(om, self.w)
-            H = H + m * (Jv.T @ Jv) + Jw.T @ I @ Jw
-        self.H_r = H
-        self.p_w = H @ self.w  # generalized momenta of the relative motion
-        self.T1 = 0.5 * ca.dot(self.w, self.p_w)
+            T1 = T1 + 0.5 * (m * ca.dot(v, v) + ca.dot(om, I @ om))
+        self.T1 = T1
+        self.p_w = ca.gradient(T1, self.w)  # generalized momenta of the relative motion
+        self.H_r = ca.jacobian(self.p_w, self.w)
 
     def mass_matrix(self):
         """H of P&M Eq. (9): blkdiag(M 1, H_r(theta)) -- the CM block decouples (Eq. 1)."""
@@ -168,7 +166,7 @@ class _Core:
         rate, d/dt(dT/d omega) + omega x dT/d omega; for the joints,
         d/dt(dT/d theta_dot) - dT/d theta; the velocity-dependent parts of both."""
         nr = self.lay.n_rot
-        p_dot_vel = ca.jacobian(self.p_w, self.theta) @ self.theta_dot
+        p_dot_vel = ca.jtimes(self.p_w, self.theta, self.theta_dot)  # forward mode: d p_w/d theta . theta_dot
         C_rot = p_dot_vel[:nr]
         if not self.lay.planar:
             C_rot = C_rot + ca.cross(self.omega3, self.p_w[:nr])
@@ -205,7 +203,7 @@ def _T0_planar(theta0):
     return rot_z(theta0)
 
 
-def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
+def derive_functions(desc: RobotDescription, prefix: str = "ff_") -> dict[str, ca.Function]:
     """All numeric entry points of one robot as CasADi Functions (name -> Function).
 
     Every function takes the mass-property vector p (:func:`mass_parameters`) as its
@@ -213,12 +211,16 @@ def derive_functions(desc: RobotDescription) -> dict[str, ca.Function]:
     model and the FMU's mass parameters.
     """
     core = _Core(desc)
-    return _derive(desc, core)
+    return _derive(desc, core, prefix)
 
 
-def _derive(desc: RobotDescription, core: "_Core") -> dict[str, ca.Function]:
+def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.Function]:
     def Function(name, ins, outs):  # noqa: N802 -- every entry point takes p last
-        return ca.Function(name, [*ins, core.params], outs)
+        """C symbol ``<prefix><name>``; dense outputs so the C buffers hold full matrices."""
+        return ca.Function(prefix + name, [*ins, core.params], [ca.densify(o) for o in outs], {"cse": True})
+
+    def Composition(name, ins, outs):  # noqa: N802 -- MX graph calling other entry points
+        return ca.Function(prefix + name, ins, [ca.densify(o) for o in outs])
 
     lay = core.lay
     K = lay.n_joints
@@ -277,13 +279,19 @@ def _derive(desc: RobotDescription, core: "_Core") -> dict[str, ca.Function]:
         "generalized_forces": Function("generalized_forces", [q, u], [Q]),
         "forward_dynamics": Function("forward_dynamics", [q, v, u], [v_dot]),
         "configuration_rate": Function("configuration_rate", [q, v], [q_dot]),
-        "state_derivative": Function("state_derivative", [x, u], [ca.vertcat(q_dot, v_dot)]),
         "momentum": Function("momentum", [q, v], [p_lin, L_I]),
         "kinetic_energy": Function("kinetic_energy", [q, v], [ke]),
         "body_poses": Function("body_poses", [q], [body_pos, body_rot]),
         "body_cm_positions": Function("body_cm_positions", [q], [body_cm]),
         "end_effector_poses": Function("end_effector_poses", [q], [ee_pos, ee_rot]),
     }
+
+    x_mx = ca.MX.sym("x", lay.nq + lay.nv)
+    u_mx = ca.MX.sym("u", lay.nu)
+    p_mx = ca.MX.sym("p", core.params.shape[0])
+    q_part, v_part = x_mx[:lay.nq], x_mx[lay.nq:]
+    f["state_derivative"] = Composition("state_derivative", [x_mx, u_mx, p_mx], [ca.vertcat(
+        f["configuration_rate"](q_part, v_part, p_mx), f["forward_dynamics"](q_part, v_part, u_mx, p_mx))])
 
     # U&Y Eq. (15)-(20), per end effector; attitude rates phi_S are taken as the
     # inertial base angular velocity (J* does not depend on that choice).
@@ -313,36 +321,45 @@ def _derive(desc: RobotDescription, core: "_Core") -> dict[str, ca.Function]:
         f[f"extended_jacobian_{e}"] = Function(f"extended_jacobian_{e}", [q], [J_S_out, J_M_out])
     f["inertia_matrices"] = Function("inertia_matrices", [q], [IS_out, IM_out])
 
-    # P&M Eq. (15)-(19): Euler-angle form, q_delta = (r_cm, delta, theta).
+    # P&M Eq. (15)-(19): Euler-angle form, q_delta = (r_cm, delta, theta).  H_delta, C_delta and
+    # Q_delta are compositions that *call* mass_matrix / nonlinear_terms / generalized_forces,
+    # so the generated C holds one copy of H and C.
     qd = ca.SX.sym("q_delta", lay.nv)
     qd_dot = ca.SX.sym("q_delta_dot", lay.nv)
     if lay.planar:
         S0 = ca.SX.eye(1)
         S0_dot_delta_dot = ca.SX.zeros(1)
+        q_of = qd
         T0d = _T0_planar(qd[2])
     else:
         delta = qd[3:6]
         delta_dot = qd_dot[3:6]
         S0 = euler_rate_matrix(delta)
         S0_dot_delta_dot = ca.jtimes(S0 @ delta_dot, delta, delta_dot)
+        q_of = ca.vertcat(qd[:3], euler_to_quat(delta), qd[6:])
         T0d = euler_to_matrix(delta)
     Tmap = ca.SX.eye(lay.nv)
     Tmap[nt:nt + nr, nt:nt + nr] = S0
     theta_d = qd[nt + nr:]
     v_of = Tmap @ qd_dot  # generalized velocities from Euler rates, Eq. (15)
-    H_of = ca.substitute(H, theta, theta_d)
-    C_of = ca.substitute([C], [theta, omega, theta_dot],
-                         [theta_d, v_of[nt:nt + nr], v_of[nt + nr:]])[0]
-    H_delta = Tmap.T @ H_of @ Tmap
     acc_bias = ca.vertcat(ca.SX.zeros(nt), S0_dot_delta_dot, ca.SX.zeros(K))
-    C_delta = Tmap.T @ (C_of + H_of @ acc_bias)
-    J_Q_delta = ca.substitute(
-        [core.actuator_jacobian(T0d, qd_dot[:nt])], [core.theta, core.omega, core.theta_dot],
-        [theta_d, v_of[nt:nt + nr], v_of[nt + nr:]])[0]
-    Q_delta = Tmap.T @ (J_Q_delta.T @ u)  # Eq. (19)
-    f["mass_matrix_euler"] = Function("mass_matrix_euler", [qd], [H_delta])
-    f["nonlinear_terms_euler"] = Function("nonlinear_terms_euler", [qd, qd_dot], [C_delta])
-    f["generalized_forces_euler"] = Function("generalized_forces_euler", [qd, u], [Q_delta])
+    euler_pos = Function("euler_map_position", [qd], [Tmap, q_of])
+    euler_vel = Function("euler_map_velocity", [qd, qd_dot], [v_of, acc_bias])
+
+    p_mx = ca.MX.sym("p", core.params.shape[0])
+    qd_mx = ca.MX.sym("q_delta", lay.nv)
+    qdd_mx = ca.MX.sym("q_delta_dot", lay.nv)
+    u_mx = ca.MX.sym("u", lay.nu)
+    T_mx, q_mx = euler_pos(qd_mx, p_mx)
+    v_mx, bias_mx = euler_vel(qd_mx, qdd_mx, p_mx)
+    H_mx = f["mass_matrix"](q_mx, p_mx)
+    C_mx = f["nonlinear_terms"](q_mx, v_mx, p_mx)
+    Q_mx = f["generalized_forces"](q_mx, u_mx, p_mx)
+    f["mass_matrix_euler"] = Composition("mass_matrix_euler", [qd_mx, p_mx], [T_mx.T @ H_mx @ T_mx])
+    f["nonlinear_terms_euler"] = Composition("nonlinear_terms_euler", [qd_mx, qdd_mx, p_mx],
+                                             [T_mx.T @ (C_mx + H_mx @ bias_mx)])
+    f["generalized_forces_euler"] = Composition("generalized_forces_euler", [qd_mx, u_mx, p_mx],
+                                                [T_mx.T @ Q_mx])  # Eq. (19)
     f["euler_rate_matrix"] = Function("euler_rate_matrix", [qd], [S0])
 
     # Task-space rows for the controllers: P&M Eq. (20)-(21) in q_delta (MB1, TJ) and

@@ -24,6 +24,7 @@ __all__ = [
     "quat_rate",
     "euler_to_matrix",
     "euler_rate_matrix",
+    "euler_to_quat",
     "np_rot_axis",
     "np_euler_to_matrix",
     "np_matrix_to_quat",
@@ -96,6 +97,20 @@ def quat_rate(quat, omega_B):
 def euler_to_matrix(delta):
     """T0(delta) = Rz(gamma) Ry(beta) Rx(alpha), U&Y Appendix II."""
     return rot_z(delta[2]) @ rot_y(delta[1]) @ rot_x(delta[0])
+
+
+def euler_to_quat(delta):
+    """Quaternion (x, y, z, w) of T0 = Rz(gamma) Ry(beta) Rx(alpha), symbolic."""
+    ha, hb, hg = 0.5 * delta[0], 0.5 * delta[1], 0.5 * delta[2]
+    ca_, sa = ca.cos(ha), ca.sin(ha)
+    cb, sb = ca.cos(hb), ca.sin(hb)
+    cg, sg = ca.cos(hg), ca.sin(hg)
+    return ca.vertcat(
+        sa * cb * cg - ca_ * sb * sg,
+        ca_ * sb * cg + sa * cb * sg,
+        ca_ * cb * sg - sa * sb * cg,
+        ca_ * cb * cg + sa * sb * sg,
+    )
 
 
 def euler_rate_matrix(delta):

@@ -13,22 +13,33 @@
 typedef long long int ff_int;
 typedef int (*ff_casadi_fn)(const double** arg, double** res, ff_int* iw, double* w, int mem);
 
+/* Scratch the generated code needs: its arg/res pointer arrays (sz_arg, sz_res entries,
+ * beyond the first 3 / 1 used as scratch by compositions) and its iw, w work arrays. */
+typedef struct {
+  const double** arg;
+  double** res;
+  ff_int* iw;
+  double* w;
+} ff_casadi_mem;
+
 /* The generated f(x, u, p) -> x_dot. */
 static int ff_rhs(ff_casadi_fn f, const double* x, const double* u, const double* p, double* xdot,
-                  ff_int* iw, double* w) {
-  const double* arg[3] = {x, u, p};
-  double* res[1] = {xdot};
-  return f(arg, res, iw, w, 0);
+                  const ff_casadi_mem* m) {
+  m->arg[0] = x;
+  m->arg[1] = u;
+  m->arg[2] = p;
+  m->res[0] = xdot;
+  return f(m->arg, m->res, m->iw, m->w, 0);
 }
 
 /* Integrate x over [0, t_span] with constant u.
- * work: 9 * nx doubles; iw, w: the CasADi work arrays of f.
+ * work: 9 * nx doubles; mem: the CasADi scratch of f (see ff_casadi_mem).
  * h_io: in, first trial step (<= 0: t_span); out, the next suggested step.
  * Returns 0 on success, 1 on a non-finite state, 2 on step-size underflow, 3 on too many steps,
  * 4 if f itself failed. */
 int ff_dopri5(ff_casadi_fn f, int nx, const double* u, const double* p, double* x, double t_span,
-              double rtol, double atol, double* h_io, int max_steps, double* work, ff_int* iw,
-              double* w, int* n_steps) {
+              double rtol, double atol, double* h_io, int max_steps, double* work,
+              const ff_casadi_mem* mem, int* n_steps) {
   static const double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
   static const double a21 = 1.0 / 5;
   static const double a31 = 3.0 / 40, a32 = 9.0 / 40;
@@ -44,26 +55,26 @@ int ff_dopri5(ff_casadi_fn f, int nx, const double* u, const double* p, double* 
   double t = 0.0, h = (*h_io > 0.0 && *h_io < t_span) ? *h_io : t_span;
   int i, steps = 0;
   (void)c2; (void)c3; (void)c4; (void)c5;
-  if (ff_rhs(f, x, u, p, k1, iw, w)) return 4;
+  if (ff_rhs(f, x, u, p, k1, mem)) return 4;
   while (t < t_span) {
     int last = 0;
     double err = 0.0, h_try = h;
     if (steps++ >= max_steps) { *n_steps = steps; return 3; }
     if (t + h >= t_span * (1.0 - 1e-14)) { h = t_span - t; last = 1; }
     for (i = 0; i < nx; ++i) xs[i] = x[i] + h * a21 * k1[i];
-    if (ff_rhs(f, xs, u, p, k2, iw, w)) return 4;
+    if (ff_rhs(f, xs, u, p, k2, mem)) return 4;
     for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (a31 * k1[i] + a32 * k2[i]);
-    if (ff_rhs(f, xs, u, p, k3, iw, w)) return 4;
+    if (ff_rhs(f, xs, u, p, k3, mem)) return 4;
     for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-    if (ff_rhs(f, xs, u, p, k4, iw, w)) return 4;
+    if (ff_rhs(f, xs, u, p, k4, mem)) return 4;
     for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-    if (ff_rhs(f, xs, u, p, k5, iw, w)) return 4;
+    if (ff_rhs(f, xs, u, p, k5, mem)) return 4;
     for (i = 0; i < nx; ++i)
       xs[i] = x[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
-    if (ff_rhs(f, xs, u, p, k6, iw, w)) return 4;
+    if (ff_rhs(f, xs, u, p, k6, mem)) return 4;
     for (i = 0; i < nx; ++i)
       xn[i] = x[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
-    if (ff_rhs(f, xn, u, p, k7, iw, w)) return 4;
+    if (ff_rhs(f, xn, u, p, k7, mem)) return 4;
     for (i = 0; i < nx; ++i) {
       double ei = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
       double sc = atol + rtol * fmax(fabs(x[i]), fabs(xn[i]));
