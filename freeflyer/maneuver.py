@@ -12,13 +12,18 @@ from .closed_loop import run_closed_loop
 from .control_mb1 import MB1Controller
 from .control_mb2 import MB2Controller
 from .control_tj import TJController
+from .free_floating import ATTITUDE_MODES, FreeFloatingError
 from .planning import PlanningError
+from .rate_control import JointMotion, LineTask, RMRCSettings, run_joint_motion, run_line
 from .robot import load_robot
 from .uncertainty import perturbed_description
 
 __all__ = ["CONTROLLERS", "validate_settings", "run_maneuver"]
 
 CONTROLLERS = {"mb1": MB1Controller, "mb2": MB2Controller, "tj": TJController}
+RATE_CONTROLLERS = ("rmrc",)
+SCENARIO_KINDS = {"capture": CONTROLLERS, "slew": CONTROLLERS, "joint_motion": RATE_CONTROLLERS,
+                  "line": RATE_CONTROLLERS}
 
 
 def _positive(value, key, allow_zero=False):
@@ -43,8 +48,15 @@ def controller_gains(cfg: Mapping[str, Any]) -> tuple[str, dict]:
 def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     """One-line ValueError naming the key for gains, planner, uncertainty and sim values."""
     c = cfg["controller"]
-    if c["name"] not in CONTROLLERS:
-        raise ValueError(f"controller.name: unknown controller {c['name']!r} (have {', '.join(CONTROLLERS)})")
+    kind = cfg["scenario"]["kind"]
+    if kind not in SCENARIO_KINDS:
+        raise ValueError(f"scenario.kind: unknown scenario kind {kind!r} (have {', '.join(SCENARIO_KINDS)})")
+    if c["name"] not in SCENARIO_KINDS[kind]:
+        raise ValueError(f"controller.name: scenario {cfg['scenario']['name']!r} ({kind}) runs with "
+                         f"{', '.join(SCENARIO_KINDS[kind])}, not {c['name']!r}")
+    if c["name"] in RATE_CONTROLLERS:
+        _validate_rate(cfg)
+        return
     prefix, gains = controller_gains(cfg)
     for key in ("kp", "kd"):
         arr = _positive(gains[key], f"{prefix}.{key}")
@@ -54,9 +66,6 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
         arr = _positive(gains["ki"], f"{prefix}.ki", allow_zero=True)
         if arr.size != n_outputs:
             raise ValueError(f"{prefix}.ki: needs {n_outputs} gains (got {arr.size})")
-    kind = cfg["scenario"]["kind"]
-    if kind not in ("capture", "slew"):
-        raise ValueError(f"scenario.kind: unknown scenario kind {kind!r} (have capture, slew)")
     p = cfg["planner"]
     _positive(p["a1"], "planner.a1")
     _positive(p["a1_rot"], "planner.a1_rot")
@@ -82,6 +91,56 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
         raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native)")
 
 
+def _validate_rate(cfg: Mapping[str, Any]) -> None:
+    c, sc = cfg["controller"], cfg["scenario"]
+    if c.get("attitude_mode", "free") not in ATTITUDE_MODES:
+        raise ValueError(f"controller.attitude_mode: must be one of {', '.join(ATTITUDE_MODES)} "
+                         f"(got {c.get('attitude_mode')!r})")
+    _positive(c["kp"], "controller.kp", allow_zero=True)
+    for key in ("dls_threshold", "min_manipulability", "damping"):
+        _positive(c[key], f"controller.{key}", allow_zero=True)
+    _positive(sc["duration"], "scenario.duration")
+    _positive(cfg["sim"]["output_rate"], "sim.output_rate")
+    if sc["kind"] == "joint_motion":
+        wp, durations = sc.get("waypoints_deg"), sc.get("segment_durations")
+        if not wp or len(wp) < 2 or not durations or len(durations) != len(wp) - 1:
+            raise ValueError("scenario.segment_durations: need one duration per segment between "
+                             "at least two scenario.waypoints_deg")
+        _positive(durations, "scenario.segment_durations")
+    else:
+        if sc.get("initial_joints_deg") is None or sc.get("target_offset") is None:
+            raise ValueError("scenario.target_offset: a line scenario needs initial_joints_deg and target_offset")
+        _positive(sc["t_f"], "scenario.t_f")
+
+
+def _run_rate_scenario(plant, cfg: Mapping[str, Any]) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """U&Y A1/A2 (joint motion) and B/C1/C2 (line) with the rate-level kinematic model."""
+    c, sc = cfg["controller"], cfg["scenario"]
+    s = cfg["sim"]
+    t_final = float(s["t_final"] if s.get("t_final") is not None else sc["duration"])
+    dt = 1.0 / float(s["output_rate"])
+    info = {"status": "ok", "message": "", "saturation_counts": {}, "capture_start": {}, "replans": []}
+    try:
+        if sc["kind"] == "joint_motion":
+            waypoints = tuple(np.radians(np.asarray(w, float)) for w in sc["waypoints_deg"])
+            q0 = plant.home_configuration()
+            q0[7:] = waypoints[0]
+            frame, error = run_joint_motion(plant, JointMotion(waypoints, tuple(sc["segment_durations"])), q0,
+                                            t_final, dt)
+        else:
+            task = LineTask(tuple(np.radians(np.asarray(sc["initial_joints_deg"], float))),
+                            tuple(sc["target_offset"]), float(sc["t_f"]))
+            settings = RMRCSettings(attitude_mode=c["attitude_mode"], position_gain=float(np.mean(c["kp"])),
+                                    dls_threshold=float(c["dls_threshold"]),
+                                    min_manipulability=float(c["min_manipulability"]), damping=float(c["damping"]))
+            frame, error = run_line(plant, task, settings, t_final, dt)
+    except FreeFloatingError as exc:
+        frame, error = pd.DataFrame(), exc
+    if error is not None:
+        info.update(status="failed", message=str(error))
+    return frame, info
+
+
 def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tuple[pd.DataFrame, dict[str, Any]]:
     """Run the configured scenario; returns (samples, info with status/message/saturation)."""
     plant = load_robot(cfg["robot"], source=robot_source)
@@ -89,6 +148,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
         raise ValueError(f"scenario.robot: scenario {cfg['scenario']['name']!r} needs robot "
                          f"{cfg['scenario']['robot']!r}, got robot {plant.name!r}")
     validate_settings(cfg, plant.nv)
+    if cfg["controller"]["name"] in RATE_CONTROLLERS:
+        return _run_rate_scenario(plant, cfg)
     level = float(cfg["uncertainty"]["level"])
     if level == 0.0:
         model = plant

@@ -22,6 +22,11 @@ class ControllerConf:
     kd: list[float] = MISSING
     ki: Optional[list[float]] = None
     gains_by_scenario: dict[str, GainsConf] = field(default_factory=dict)
+    # rmrc only (U&Y)
+    attitude_mode: str = "free"
+    dls_threshold: float = 0.05
+    min_manipulability: float = 1e-6
+    damping: float = 0.05
 
 
 @dataclass
@@ -47,7 +52,7 @@ class UncertaintyConf:
 @dataclass
 class ScenarioConf:
     name: str = MISSING
-    kind: str = MISSING          # capture | slew
+    kind: str = MISSING          # capture | slew | joint_motion | line
     robot: str = MISSING
     duration: float = MISSING    # s simulated (sim.t_final overrides when set)
     t_f: float = MISSING
@@ -58,6 +63,12 @@ class ScenarioConf:
     omega0: float = 0.0
     target_dv_time: Optional[float] = None   # s: the target's velocity changes by target_dv (replanning test)
     target_dv: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    # kind = joint_motion (U&Y A1, A2)
+    waypoints_deg: Optional[list[list[float]]] = None
+    segment_durations: Optional[list[float]] = None
+    # kind = line (U&Y B, C1, C2)
+    initial_joints_deg: Optional[list[float]] = None
+    target_offset: Optional[list[float]] = None
     # kind = slew (P&M Fig. 2)
     delta0_deg: Optional[list[float]] = None
     deltaf_deg: Optional[list[float]] = None
