@@ -1,12 +1,37 @@
-# The main job: reproduce both papers on the built-in robots (python -m pipelines.paper).
-# For now (foundation issue) it builds the built-in robots, prints their summaries and a
-# dynamics self-check; later issues add the scenarios, the sweep and the report.
-robots: [pm_planar_3arm, uy_3dof]
-seed: 0
-self_check_horizon: 15.0   # s, free-floating run used for the momentum/energy drift check
+# The main job: python -m pipelines.paper
+# Runs every scenario of both papers and the uncertainty study on the built-in robots, then the
+# report, into reports/paper/. Runs are skipped when their results are complete (resume).
 out_dir: reports/paper
+runs_dir: reports/paper/runs
+workers: null                 # processes; null = one per core
+study: conf/experiment/uncertainty_study.yaml   # its hydra.sweeper.params define the Monte-Carlo sweep
+study_seeds: 10               # seeds per (controller, level) in the main job (the CLI study uses 20)
+table1_arms: [1, 2, 3, 4, 5]  # planar robots with 1..5 two-link arms: N = 5..13 DOF
+robots: [pm_planar_3arm, uy_3dof]   # dynamics self-check
+seed: 0
+runs:
+  # P&M §IV: MB1 / TJ / MB2 with 10 % model error (Fig. 4, 7)
+  - [scenario=pm_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_capture, controller=tj, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_capture, controller=mb2, uncertainty.level=0.1, uncertainty.seed=0]
+  # Fig. 5: symmetric vs 5 deg misaligned grasp
+  - [scenario=pm_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0, planner.grasp_misalignment_deg=5]
+  # Fig. 6: a2 = a1 against a2 = 0.2 a1 (the first run above)
+  - [scenario=pm_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0, planner.decel_ratio=1.0]
+  # Fig. 2: through the Euler-angle singularity
+  - [scenario=pm_3d_singularity, controller=mb1]
+  - [scenario=pm_3d_singularity, controller=mb2]
+  # U&Y §IV: A1, A2, B, C1, C2
+  - [scenario=uy_deploy]
+  - [scenario=uy_cyclic]
+  - [scenario=uy_capture]
+  - [scenario=uy_capture_3axis]
+  - [scenario=uy_capture_2axis]
 hydra:
   run:
     dir: outputs/paper/${now:%Y-%m-%d_%H-%M-%S}
   job:
     chdir: false
+defaults:
+  - _self_
+  - override hydra/job_logging: stdout

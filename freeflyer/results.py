@@ -12,7 +12,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-__all__ = ["write_results", "read_results", "provenance"]
+__all__ = ["write_results", "read_results", "provenance", "write_json_atomic"]
 
 _PACKAGES = ("freeflyer", "numpy", "scipy", "casadi", "pandas", "pyarrow", "hydra-core")
 
@@ -58,3 +58,14 @@ def read_results(path) -> tuple[pd.DataFrame, dict[str, str]]:
     meta = {k.decode()[len("freeflyer."):]: v.decode() for k, v in (table.schema.metadata or {}).items()
             if k.decode().startswith("freeflyer.")}
     return table.to_pandas(), meta
+
+
+def write_json_atomic(path, payload) -> Path:
+    """JSON to ``path`` via a temp file and rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".json.tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(payload, fh, indent=2, default=float)
+    os.replace(tmp, path)
+    return path

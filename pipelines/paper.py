@@ -1,22 +1,22 @@
-"""Main job: ``python -m pipelines.paper``.
-
-Builds each built-in robot, prints its summary and a dynamics self-check, and
-writes the self-check table to ``<out_dir>/selfcheck.json``.
-"""
+"""Main job: ``python -m pipelines.paper`` -- both papers' simulations, the uncertainty study,
+Table I, the J* limit and the dynamics self-check, then the report, into ``reports/paper/``."""
 from __future__ import annotations
 
 import json
+import math
 import os
-import tempfile
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
 from pathlib import Path
 
 import hydra
+import yaml
 from omegaconf import DictConfig
 
-import freeflyer
-from freeflyer.selfcheck import dynamics_self_check
-
-_LIMITS = {  # what "passes" means, with the reason
+REPO = Path(__file__).resolve().parents[1]
+SELF_CHECK_LIMITS = {  # what "passes" means, with the reason
     "H_asymmetry": 1e-12,       # round-off of a sum of J^T m J terms
     "eom_residual": 1e-10,      # Cholesky solve of an 8-9 DOF system
     "J_star_route_gap": 1e-9,   # two independent expressions of J*
@@ -25,34 +25,111 @@ _LIMITS = {  # what "passes" means, with the reason
 }
 
 
-def _write_json_atomic(path: Path, payload) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(payload, fh, indent=2)
-    os.replace(tmp, path)
+def run_dir_name(overrides: list[str]) -> str:
+    """Hive-style directory of a run: its overrides sorted, ``key=value/...`` (as the sweeps)."""
+    return "/".join(sorted(overrides))
+
+
+def study_runs(study_file: Path, n_seeds: int) -> list[list[str]]:
+    """The Monte-Carlo sweep of ``conf/experiment/uncertainty_study.yaml`` (its sweeper params),
+    with the seed range cut to ``n_seeds``."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    params = yaml.safe_load(study_file.read_text())["hydra"]["sweeper"]["params"]
+    parser = OverridesParser.create()
+    axes = []
+    for key, value in params.items():
+        (ov,) = parser.parse_overrides([f"{key}={value}"])
+        values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [str(value)]
+        if key == "uncertainty.seed":
+            values = values[:n_seeds]
+        axes.append([f"{key}={v}" for v in values])
+    runs = [["scenario=pm_capture"]]
+    for axis in axes:
+        runs = [r + [a] for r in runs for a in axis]
+    return runs
+
+
+def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
+    """One run in a worker process (compose, run, write); returns (dir, status, seconds)."""
+    from hydra import compose, initialize_config_dir
+
+    from pipelines.run import run_job
+    from pipelines.schema import register
+
+    register()
+    t0 = time.perf_counter()
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose(config_name="run", overrides=overrides)
+    out = Path(runs_dir) / run_dir_name(overrides)
+    info = run_job(cfg, out, sweeping=True)
+    return str(out), info["status"], time.perf_counter() - t0
+
+
+def _write_json(path: Path, payload) -> None:
+    from freeflyer.results import write_json_atomic
+
+    write_json_atomic(path, payload)
+
+
+def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(_job, o, str(runs_dir)) for o in jobs]
+        for k, fut in enumerate(as_completed(futures), 1):
+            _, status, _ = fut.result()
+            counts[status] = counts.get(status, 0) + 1
+            elapsed = time.perf_counter() - t0
+            eta = elapsed / k * (len(jobs) - k)
+            bar = "#" * int(30 * k / len(jobs))
+            print(f"\r[{bar:30s}] {k}/{len(jobs)} runs, {elapsed:.0f} s elapsed, ETA {eta:.0f} s",
+                  end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    return counts
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="paper")
-def main(cfg: DictConfig) -> int:
-    results = {}
-    failed = []
-    for name in cfg.robots:
-        robot = freeflyer.load_robot(name)
-        print(robot.summary())
-        check = dynamics_self_check(robot, seed=cfg.seed, t_final=cfg.self_check_horizon)
-        for key, value in check.items():
-            limit = _LIMITS.get(key)
-            verdict = "" if limit is None else ("ok" if value <= limit else f"FAIL (> {limit:g})")
-            if limit is not None and value > limit:
-                failed.append(f"{name}.{key}")
-            print(f"    {key:18s} {value:12.3e}  {verdict}")
-        results[name] = check
-    _write_json_atomic(Path(cfg.out_dir) / "selfcheck.json", {"checks": results, "limits": _LIMITS})
-    print(f"self-check written to {Path(cfg.out_dir) / 'selfcheck.json'}")
-    if failed:
-        raise SystemExit(f"dynamics self-check failed: {', '.join(failed)}")
-    return 0
+def main(cfg: DictConfig) -> None:
+    import freeflyer
+    from freeflyer.costs import controller_cost_table
+    from freeflyer.free_floating import jstar_fixed_base_gap
+    from freeflyer.selfcheck import dynamics_self_check
+
+    t_start = time.perf_counter()
+    out_dir, runs_dir = Path(cfg.out_dir), Path(cfg.runs_dir)
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    workers = cfg.workers or os.cpu_count() or 1
+
+    for name in cfg.robots:  # build (and cache) the compiled models once, before the workers start
+        print(freeflyer.load_robot(name).summary())
+    checks = {name: dynamics_self_check(freeflyer.load_robot(name), seed=cfg.seed) for name in cfg.robots}
+    failed_checks = [f"{n}.{k}" for n, c in checks.items() for k, lim in SELF_CHECK_LIMITS.items() if c[k] > lim]
+    for name, check in checks.items():
+        print(f"  self-check {name}: " + ", ".join(f"{k} {v:.1e}" for k, v in check.items()))
+    _write_json(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
+
+    jobs = [list(o) for o in cfg.runs] + study_runs(REPO / cfg.study, int(cfg.study_seeds))
+    counts = run_all(jobs, runs_dir, workers)
+    print(f"runs: {sum(counts.values())} ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
+
+    uy = freeflyer.load_robot("uy_3dof")
+    scales = [1.0, 10.0, 100.0, 1000.0]
+    _write_json(runs_dir / "jstar_convergence.json",
+                {"robot": "uy_3dof", "scales": scales,
+                 "gaps": jstar_fixed_base_gap(uy, uy.home_configuration(), "hand", scales)})
+    _write_json(runs_dir / "table1.json", {"rows": controller_cost_table(tuple(cfg.table1_arms))})
+
+    try:
+        from freeflyer.report import render_report
+    except ImportError:
+        print("report: freeflyer.report is not available", file=sys.stderr)
+    else:
+        render_report(runs_dir, out_dir)
+        print(f"report: {out_dir / 'index.html'}")
+    print(f"main job done in {time.perf_counter() - t_start:.0f} s")
+    if failed_checks:
+        raise SystemExit(f"dynamics self-check failed: {', '.join(failed_checks)}")
 
 
 if __name__ == "__main__":

@@ -1,42 +1,83 @@
-"""``python -m pipelines.run scenario=pm_capture controller=mb1 hydra.run.dir=DIR`` -> DIR/results.parquet."""
+"""``python -m pipelines.run scenario=pm_capture controller=mb1 hydra.run.dir=DIR`` -> DIR/results.parquet.
+
+With ``-m`` (multirun) every combination of the swept values runs (in parallel by default),
+each into ``<sweep dir>/<key=value/...>/results.parquet``. A run that fails is recorded with its
+status and message and the sweep goes on; re-running the same sweep skips complete runs.
+"""
 from __future__ import annotations
 
 import json
 import sys
+import traceback
 from pathlib import Path
 
 import hydra
+import pandas as pd
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.maneuver import run_maneuver
 from freeflyer.results import provenance, write_results
 from pipelines.schema import register
+from pipelines.sweep import is_complete
 
 register()
 
 
+def _meta(cfg: DictConfig, info: dict) -> dict:
+    return {"config": OmegaConf.to_yaml(cfg), "status": info["status"], "message": info["message"],
+            "seed": str(cfg.uncertainty.seed), "saturation_counts": json.dumps(info.get("saturation_counts", {})),
+            "capture_start": json.dumps(info.get("capture_start", {})), "replans": json.dumps(info.get("replans", [])),
+            **provenance()}
+
+
 def execute(cfg: DictConfig, out_dir: Path) -> dict:
-    """Run one maneuver and write ``out_dir/results.parquet``; returns the run's info."""
+    """Run one maneuver and write ``out_dir/results.parquet``; returns the run's info.
+    A ValueError (bad settings) propagates; the caller decides whether to record it."""
     plain = OmegaConf.to_container(cfg, resolve=True)
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})")
-    meta = {"config": OmegaConf.to_yaml(cfg), "status": info["status"], "message": info["message"],
-            "seed": str(cfg.uncertainty.seed), "saturation_counts": json.dumps(info["saturation_counts"]),
-            "capture_start": json.dumps(info["capture_start"]), "replans": json.dumps(info["replans"]),
-            **provenance()}
-    write_results(out_dir / "results.parquet", frame, meta)
+    write_results(out_dir / "results.parquet", frame, _meta(cfg, info))
     return info
+
+
+def record_failure(cfg: DictConfig, out_dir: Path, message: str) -> dict:
+    """A run that could not run at all: an empty results file with status failed."""
+    info = {"status": "failed", "message": message}
+    write_results(out_dir / "results.parquet", pd.DataFrame({"t": pd.Series([], dtype=float)}), _meta(cfg, info))
+    return info
+
+
+def run_job(cfg: DictConfig, out_dir: Path, *, sweeping: bool) -> dict:
+    """One job of a run or a sweep: skip when complete (sweeps), record failures (sweeps)."""
+    if sweeping and is_complete(out_dir):
+        return {"status": "skipped", "message": "complete"}
+    try:
+        return execute(cfg, out_dir)
+    except ValueError as exc:
+        if not sweeping:
+            raise
+        return record_failure(cfg, out_dir, str(exc))
+    except Exception as exc:  # noqa: BLE001 -- a crash is recorded, the sweep goes on
+        record_failure(cfg, out_dir, f"internal error: {type(exc).__name__}: {exc}")
+        if not sweeping:
+            raise
+        traceback.print_exc()
+        return {"status": "failed", "message": str(exc)}
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="run")
 def main(cfg: DictConfig) -> None:
-    out_dir = Path(HydraConfig.get().runtime.output_dir)
+    hc = HydraConfig.get()
+    out_dir = Path(hc.runtime.output_dir)
+    sweeping = hc.mode == RunMode.MULTIRUN
     try:
-        info = execute(cfg, out_dir)
+        info = run_job(cfg, out_dir, sweeping=sweeping)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    print(f"{info['status']}: {out_dir / 'results.parquet'} {info['message']}".rstrip())
+    if not sweeping:
+        print(f"{info['status']}: {out_dir / 'results.parquet'} {info['message']}".rstrip())
 
 
 if __name__ == "__main__":

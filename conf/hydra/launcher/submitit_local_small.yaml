@@ -1,0 +1,8 @@
+# The cluster path on one machine (submitit's local executor): what CI uses to test the SLURM setup.
+defaults:
+  - submitit_local
+timeout_min: 10
+cpus_per_task: 1
+mem_gb: 2
+tasks_per_node: 1
+nodes: 1
