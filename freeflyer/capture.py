@@ -200,7 +200,7 @@ class CaptureScenario:
                     rows.append(("task", row)); angular.append(False); labels.append(f"{arm}_{'xy'[k]}")
                 y += list(p); yd += list(pv); ydd += list(pa)
             else:
-                home = r.home_configuration()[3:]
+                home = self.q0[3:]
                 for j in joints:
                     rows.append(("joint", j)); angular.append(True); labels.append(r.joint_names[j])
                     y.append(home[j]); yd.append(0.0); ydd.append(0.0)

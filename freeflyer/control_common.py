@@ -83,9 +83,8 @@ def state_in_model(plant, model, q, v):
     if model is plant:
         return q, v
     nt = plant.layout.n_trans
-    sc = plant.body_names[0]
     q_m = q.copy()
-    q_m[:nt] += (plant.body_poses(q)[sc][0] - model.body_poses(q)[sc][0])[:nt]
+    q_m[:nt] += (plant.body_cm_positions(q)[0] - model.body_cm_positions(q)[0])[:nt]
     rows = plant.task_row_index["spacecraft_position"]
     v_m = v.copy()
     v_m[:nt] += (plant.task_jacobian_velocity(q)[rows] - model.task_jacobian_velocity(q_m)[rows]) @ v

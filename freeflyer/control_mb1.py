@@ -7,7 +7,7 @@ from .control_common import ControlError, OutputSelection, Reference, tracking_e
 
 __all__ = ["MB1Controller"]
 
-_S0_COND_LIMIT = 1e8  # beyond this S0(delta) is treated as singular (cos(beta) ~ 1e-8)
+_S0_DET_LIMIT = 1e-8  # |det S0| = |cos(beta)| below this: S0(delta) is treated as singular
 
 
 class MB1Controller:
@@ -38,7 +38,7 @@ class MB1Controller:
         nt, nr = m.layout.n_trans, m.layout.n_rot
         qd = m.configuration_to_euler(q)
         S0 = m.euler_rate_matrix(qd)
-        if np.linalg.cond(S0) > _S0_COND_LIMIT:
+        if abs(np.linalg.det(S0)) < _S0_DET_LIMIT:
             raise ControlError(f"MB1: Euler-angle representation singular (beta = {np.degrees(qd[nt + 1]):.4f} deg), "
                                "S0(delta) of Eq. (15) cannot be inverted")
         qd_dot = v.copy()

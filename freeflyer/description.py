@@ -162,9 +162,8 @@ class _Reader:
     def vector(self, data, key, path, size=3, default=...) -> np.ndarray:
         value = self.get(data, key, path, default)
         full = _join(path, key)
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+        arr = _as_float_array(value)
+        if arr is None:
             self.fail(full, f"must be a list of {size} numbers (got {value!r})")
         if arr.shape == (2,) and size == 3:
             arr = np.append(arr, 0.0)
@@ -180,9 +179,8 @@ class _Reader:
         definite and satisfying the triangle inequality."""
         value = self.get(data, key, path)
         full = _join(path, key)
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+        arr = _as_float_array(value)
+        if arr is None:
             self.fail(full, f"must be a number, 3 moments or a 3x3 tensor (got {value!r})")
         if arr.ndim == 0:
             if not planar:
@@ -209,6 +207,17 @@ class _Reader:
         if planar and (abs(tensor[0, 2]) > _INERTIA_REL_TOL * scale or abs(tensor[1, 2]) > _INERTIA_REL_TOL * scale):
             self.fail(full, "planar robot: products of inertia with z must be zero")
         return tensor
+
+
+def _as_float_array(value):
+    """``value`` as a float array, or None if it is not numeric (so the caller's one-line
+    error is raised outside any exception context)."""
+    if isinstance(value, (str, bytes, bool)):
+        return None
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
 
 
 def _join(path: str, key: str) -> str:

@@ -588,10 +588,14 @@ class QuinticSegment:
             raise PlanningError(f"QuinticSegment: need tf > t0, got t0={_g(self.t0)}, tf={_g(self.tf)}")
         if not all(np.isfinite(a).all() for a in arrs):
             raise PlanningError("QuinticSegment: non-finite boundary values")
+        object.__setattr__(self, "_coef", self._coefficients())
 
     @property
     def coefficients(self) -> np.ndarray:
         """(6, *shape) array of c0 ... c5 in powers of (t - t0)."""
+        return self._coef
+
+    def _coefficients(self) -> np.ndarray:
         T = self.tf - self.t0
         p0, v0, a0, pf, vf, af = self.p0, self.v0, self.a0, self.pf, self.vf, self.af
         dp = pf - p0
@@ -607,6 +611,8 @@ class QuinticSegment:
         -------
         pos, vel, acc : arrays of shape ``np.shape(t) + shape`` (shape of p0)
         """
+        if np.ndim(t) == 0:
+            return self._evaluate_scalar(float(t))
         t = np.asarray(t, dtype=float)
         c = self.coefficients
         shape = self.p0.shape
@@ -625,6 +631,20 @@ class QuinticSegment:
         pos = np.where(after, self.pf + self.vf * (tb - self.tf), np.where(at_end, self.pf, pos))
         vel = np.where(after, self.vf, np.where(at_end, self.vf, vel))
         acc = np.where(after, 0.0, np.where(at_end, self.af, acc))
+        return pos, vel, acc
+
+    def _evaluate_scalar(self, t: float):
+        """The same piecewise polynomial at one time (the closed loop asks once per step)."""
+        if t < self.t0:
+            return self.p0 + self.v0 * (t - self.t0), self.v0.copy(), np.zeros_like(self.p0)
+        if t >= self.tf:
+            return self.pf + self.vf * (t - self.tf), self.vf.copy(), (self.af.copy() if t == self.tf
+                                                                       else np.zeros_like(self.p0))
+        c = self._coef
+        tau = t - self.t0
+        pos = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
+        vel = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+        acc = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
         return pos, vel, acc
 
 

@@ -146,7 +146,8 @@ def np_euler_to_matrix(delta) -> np.ndarray:
 def np_matrix_to_euler(R) -> np.ndarray:
     """Inverse of :func:`np_euler_to_matrix`, beta in [-pi/2, pi/2]."""
     R = np.asarray(R, dtype=float)
-    beta = np.arcsin(np.clip(-R[2, 0], -1.0, 1.0))
+    # atan2 keeps full precision near beta = +-90 deg, where arcsin(-R20) loses ~eps/cos(beta)
+    beta = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
     alpha = np.arctan2(R[2, 1], R[2, 2])
     gamma = np.arctan2(R[1, 0], R[0, 0])
     return np.array([alpha, beta, gamma])
