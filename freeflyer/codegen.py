@@ -124,15 +124,51 @@ class CompiledFunction:
         self._iw = (ctypes.c_longlong * n_iw)()
         self._w = (ctypes.c_double * n_w)()
         self._args = (self._arg, self._res, self._iw, self._w, ctypes.c_int(0))
+        self._single_vector = len(self.out_shapes) == 1 and self.out_shapes[0][1] == 1
+        fast = _fast_call()
+        self._fast = None
+        if fast is not None:
+            addr = ctypes.cast(self._fn, ctypes.c_void_p).value
+            self._fast = (fast, addr, ctypes.addressof(self._arg), ctypes.addressof(self._res),
+                          ctypes.addressof(self._iw), ctypes.addressof(self._w), tuple(self._outputs),
+                          tuple(b.size for b in self._inputs))
+
+    def bound(self, p: np.ndarray) -> "CompiledFunction":
+        """A view of this function with its last input (the mass properties) fixed to ``p``."""
+        view = object.__new__(type(self))
+        view.__dict__.update(self.__dict__)
+        view._bound = (np.ascontiguousarray(p, dtype=float),)
+        return view
+
+    _bound = ()
 
     def __call__(self, *args):
-        for buf, a in zip(self._inputs, args):
-            buf[:] = a if np.ndim(a) < 2 else np.asarray(a).ravel(order="F")
-        self._fn(*self._args)
+        args = args + self._bound
+        if self._fast is not None:
+            call, fn, arg, res, iw, w, outputs, sizes = self._fast
+            try:  # float64 vectors of the right size are used in place (checked in C)
+                call(fn, arg, res, iw, w, args, outputs, sizes)
+            except (ValueError, BufferError, TypeError):  # anything else is copied into the buffers
+                call(fn, arg, res, iw, w, tuple(_prepare(a, b) for a, b in zip(args, self._inputs)), outputs, sizes)
+        else:
+            for buf, a in zip(self._inputs, args):
+                buf[:] = a if np.ndim(a) < 2 else np.asarray(a).ravel(order="F")
+            self._fn(*self._args)
+        if self._single_vector:
+            return self._outputs[0].copy()
         outs = []
         for o, (r, c) in zip(self._outputs, self.out_shapes):
             outs.append(o.reshape((c, r)).T.copy() if c > 1 else o.copy())
         return outs[0] if len(outs) == 1 else outs
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _prepare(a, buf):
+    """Copy an argument that is not already a matching float64 vector into its buffer."""
+    buf[:] = a if np.ndim(a) < 2 else np.asarray(a).ravel(order="F")
+    return buf
 
 
 class IntegrationError(RuntimeError):
@@ -187,3 +223,42 @@ class CompiledIntegrator:
         if status:
             raise IntegrationError(f"plant integrator: {_INTEGRATOR_STATUS.get(status, status)}")
         return self._x.copy(), self._h.value, self._steps.value
+
+
+def _load_fast_call():
+    """The small C extension of :file:`csrc/ff_call.c`, compiled once into the cache
+    (None without a compiler or Python headers: calls then go through ctypes)."""
+    import importlib.machinery
+    import importlib.util
+    import sysconfig
+
+    cc = find_c_compiler()
+    include = sysconfig.get_paths().get("include")
+    if cc is None or not include or not Path(include, "Python.h").exists():
+        return None
+    src = Path(__file__).parent / "csrc" / "ff_call.c"
+    tag = hashlib.sha256(src.read_bytes() + include.encode()).hexdigest()[:16]
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    path = cache_dir() / f"_ff_call_{tag}{suffix}"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+            out = Path(tmp, "ext.so")
+            proc = subprocess.run([cc, "-O2", "-fPIC", "-shared", f"-I{include}", str(src), "-o", str(out)],
+                                  capture_output=True, text=True)
+            if proc.returncode != 0:
+                return None
+            os.replace(out, path)
+    spec = importlib.util.spec_from_file_location("_ff_call", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.call
+
+
+_FAST_CALL = []  # filled once per process by _fast_call(); a cache, not state that changes results
+
+
+def _fast_call():
+    if not _FAST_CALL:
+        _FAST_CALL.append(_load_fast_call())
+    return _FAST_CALL[0]

@@ -52,7 +52,12 @@ def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "
     return Robot(desc, backend=backend)
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _as_vector(x, n: int, what: str) -> np.ndarray:
+    if type(x) is np.ndarray and x.dtype == _F64 and x.shape == (n,):
+        return x
     arr = np.asarray(x, dtype=float)
     if arr.shape != (n,):
         raise ValueError(f"{what} must have shape ({n},), got {arr.shape}")
@@ -72,6 +77,7 @@ class Robot:
             raise ValueError(f"backend must be auto, compiled or casadi, got {backend!r}")
         self.description = description
         self.layout = Layout(description.planar, description.n_joints)
+        self.nq, self.nv, self.nu = self.layout.nq, self.layout.nv, self.layout.nu
         self.symbolic = derive_functions(description)
         compiled = None
         if backend in ("auto", "compiled"):
@@ -85,7 +91,8 @@ class Robot:
 
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
-        self._f = {name: _BoundCall(fn, params) for name, fn in self._raw.items()}
+        self._f = {name: (fn.bound(params) if hasattr(fn, "bound") else _BoundCall(fn, params))
+                   for name, fn in self._raw.items()}
 
     def with_mass_properties(self, description: RobotDescription) -> "Robot":
         """The same robot (geometry, compiled code) with the masses and inertias of
@@ -107,18 +114,6 @@ class Robot:
     @property
     def planar(self) -> bool:
         return self.description.planar
-
-    @property
-    def nq(self) -> int:
-        return self.layout.nq
-
-    @property
-    def nv(self) -> int:
-        return self.layout.nv
-
-    @property
-    def nu(self) -> int:
-        return self.layout.nu
 
     @property
     def joint_names(self) -> list[str]:
