@@ -32,7 +32,7 @@ class ClosedLoopResult:
 
 
 def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: float, output_dt: float,
-                    rtol: float = 1e-9, atol: float = 1e-11) -> ClosedLoopResult:
+                    rtol: float = 1e-9, atol: float = 1e-11, stepper=None) -> ClosedLoopResult:
     """Simulate ``scenario`` with ``controller`` (its own model) on ``plant``.
 
     Parameters
@@ -42,6 +42,9 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     scenario : object with ``initial_state()``, ``reference(t, q, v)`` -> (selection, reference, phase)
         and ``sample(t, q, v, plant)`` -> dict of extra columns (errors)
     control_dt, output_dt : s; output_dt must be a whole multiple of control_dt
+    stepper : optional ``(x, u, dt) -> x_next`` advancing the true plant instead of
+        ``plant.integrate`` (e.g. :meth:`freeflyer.fmu_plant.FMUPlant.step`; its own tolerances
+        apply); it raises IntegrationError when it cannot step
     """
     ratio = output_dt / control_dt
     if control_dt <= 0 or output_dt <= 0 or abs(ratio - round(ratio)) > 1e-9:
@@ -93,7 +96,10 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
         if k == n_steps:
             break
         try:
-            x, h = plant.integrate(x, u, control_dt, rtol=rtol, atol=atol, h=h)
+            if stepper is None:
+                x, h = plant.integrate(x, u, control_dt, rtol=rtol, atol=atol, h=h)
+            else:
+                x = stepper(x, u, control_dt)
         except IntegrationError as exc:
             result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break

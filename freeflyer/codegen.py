@@ -22,7 +22,7 @@ import numpy as np
 
 __all__ = ["generate_source", "compile_functions", "CompiledFunction", "find_c_compiler", "cache_dir"]
 
-_CFLAGS = ["-O2", "-fPIC", "-shared", "-fno-math-errno"]
+CFLAGS = ["-O2", "-fPIC", "-shared", "-fno-math-errno"]
 
 
 def cache_dir() -> Path:
@@ -57,7 +57,7 @@ def integrator_source() -> str:
 def _code_fingerprint() -> str:
     """Hash of everything that shapes the generated code besides the robot geometry."""
     here = Path(__file__).parent
-    h = hashlib.sha256(ca.__version__.encode() + " ".join(_CFLAGS).encode())
+    h = hashlib.sha256(ca.__version__.encode() + " ".join(CFLAGS).encode())
     for name in ("kinematics.py", "dynamics.py", "rotations.py", "codegen.py", "csrc/ff_integrator.c"):
         h.update((here / name).read_bytes())
     return h.hexdigest()
@@ -87,7 +87,7 @@ def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff",
             src = Path(tmp, f"{prefix}.c")
             src.write_text(source)
             out = Path(tmp, "lib.so")
-            proc = subprocess.run([cc, *_CFLAGS, str(src), "-o", str(out), "-lm"],
+            proc = subprocess.run([cc, *CFLAGS, str(src), "-o", str(out), "-lm"],
                                   capture_output=True, text=True)
             if proc.returncode != 0:
                 raise RuntimeError(f"C compilation of the model failed: {proc.stderr.strip().splitlines()[:3]}")

@@ -87,8 +87,8 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
         _positive(s[key], f"sim.{key}")
     if s.get("t_final") is not None:
         _positive(s["t_final"], "sim.t_final")
-    if s["plant"] not in ("native",):
-        raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native)")
+    if s["plant"] not in ("native", "fmu"):
+        raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native, fmu)")
 
 
 def _validate_rate(cfg: Mapping[str, Any]) -> None:
@@ -141,14 +141,21 @@ def _run_rate_scenario(plant, cfg: Mapping[str, Any]) -> tuple[pd.DataFrame, dic
     return frame, info
 
 
-def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Run the configured scenario; returns (samples, info with status/message/saturation)."""
+def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
+                 fmu_path=None) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Run the configured scenario; returns (samples, info with status/message/saturation).
+
+    With ``sim.plant: fmu`` the closed loop steps the plant FMU at ``fmu_path`` through FMPy
+    instead of :meth:`Robot.integrate` (same generated model, same integrator)."""
     plant = load_robot(cfg["robot"], source=robot_source)
     if cfg["scenario"]["robot"] != plant.name:
         raise ValueError(f"scenario.robot: scenario {cfg['scenario']['name']!r} needs robot "
                          f"{cfg['scenario']['robot']!r}, got robot {plant.name!r}")
     validate_settings(cfg, plant.nv)
     if cfg["controller"]["name"] in RATE_CONTROLLERS:
+        if cfg["sim"]["plant"] == "fmu":
+            raise ValueError("sim.plant: fmu steps the dynamic plant; the rate controllers use the kinematic "
+                             "model (use sim.plant=native)")
         return _run_rate_scenario(plant, cfg)
     level = float(cfg["uncertainty"]["level"])
     if level == 0.0:
@@ -161,8 +168,20 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>") -> tupl
     scenario = build_scenario(plant, cfg)
     s = cfg["sim"]
     t_final = float(s["t_final"] if s.get("t_final") is not None else cfg["scenario"]["duration"])
-    result = run_closed_loop(plant, controller, scenario, t_final, 1.0 / float(s["control_rate"]),
-                             1.0 / float(s["output_rate"]), rtol=float(s["rtol"]))
+    fmu_plant = None
+    if s["plant"] == "fmu":
+        if fmu_path is None:
+            raise ValueError("sim.plant: fmu needs an FMU (python -m pipelines.run builds it; from Python pass fmu_path=)")
+        from .fmu_plant import FMUPlant
+
+        fmu_plant = FMUPlant(fmu_path, rtol=float(s["rtol"]), atol=1e-11)  # run_closed_loop's default atol
+    try:
+        result = run_closed_loop(plant, controller, scenario, t_final, 1.0 / float(s["control_rate"]),
+                                 1.0 / float(s["output_rate"]), rtol=float(s["rtol"]),
+                                 stepper=None if fmu_plant is None else fmu_plant.step)
+    finally:
+        if fmu_plant is not None:
+            fmu_plant.close()
     frame = pd.DataFrame(result.columns)
     info = {"status": result.status, "message": result.message,
             "saturation_counts": result.saturation_counts,

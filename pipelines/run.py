@@ -36,7 +36,12 @@ def execute(cfg: DictConfig, out_dir: Path) -> dict:
     """Run one maneuver and write ``out_dir/results.parquet``; returns the run's info.
     A ValueError (bad settings) propagates; the caller decides whether to record it."""
     plain = OmegaConf.to_container(cfg, resolve=True)
-    frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})")
+    fmu_path = None
+    if cfg.sim.plant == "fmu":  # the plant FMU (built once from the true robot, cached)
+        from fmu.builder import cached_fmu
+
+        fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
+    frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
     write_results(out_dir / "results.parquet", frame, _meta(cfg, info))
     return info
 

@@ -80,7 +80,8 @@ class SimConf:
     control_rate: float = 100.0
     output_rate: float = 20.0
     rtol: float = 1e-10
-    plant: str = "native"
+    plant: str = "native"        # native | fmu (the plant FMU through FMPy)
+    fmu: Optional[str] = None    # plant=fmu: the .fmu to step; None = build the robot's FMI 2.0 FMU (cached)
 
 
 @dataclass

@@ -134,3 +134,18 @@ def test_target_change_triggers_replan_and_capture_still_meets_target():
     end = frame[frame.t >= 15.5]
     # after t_f the end effectors move with the target: errors to their (replanned) references vanish
     assert end.ee_pos_err_arm1_ee.max() < 1e-3 and end.ee_pos_err_arm2_ee.max() < 1e-3
+
+
+def test_run_pipeline_rejects_unknown_scenario(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=nope", f"hydra.run.dir={tmp_path}"],
+                          capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
+    assert proc.returncode != 0
+    assert "Available options in 'scenario'" in proc.stderr and "pm_capture" in proc.stderr
+
+
+def test_run_pipeline_rejects_typo_and_wrong_type(tmp_path):
+    for override, expected in (("planner.decel_ratoi=1", "Key 'decel_ratoi' not in 'PlannerConf'"),
+                               ("sim.control_rate=fast", "could not be converted to Float")):
+        proc = subprocess.run([sys.executable, "-m", "pipelines.run", override, f"hydra.run.dir={tmp_path}"],
+                              capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
+        assert proc.returncode != 0 and expected in proc.stderr, proc.stderr

@@ -1,0 +1,15 @@
+# python -m pipelines.report results=DIR out=OUTDIR
+# DIR: a results directory (a sweep's Hive-style run tree, with table1.json, jstar_convergence.json,
+# selfcheck.json beside the runs when the main job made them); OUTDIR: where index.html, report.md,
+# claims.json and figures/ go.
+defaults:
+  - _self_
+  - override hydra/job_logging: stdout   # no log file in the Hydra run directory
+results: ???
+out: ???
+gif_frames: 48        # frames of the animated P&M Fig. 4(b)
+hydra:
+  run:
+    dir: outputs/report/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,577 @@
+/* Co-simulation core of the freeflyer plant FMU (see ff_fmu.h).
+ *
+ * State x = (q, v) is advanced by ff_dopri5 -- the integrator file of the Python simulator,
+ * included below so that its declarations are the real ones -- over ff_state_derivative, the
+ * generated model (model.c).  Outputs are evaluated lazily from x when a tool asks for them.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#define FF_WITH_TABLES
+#include "ff_fmu.h"
+
+#include "ff_integrator.c" /* ff_dopri5, ff_casadi_mem, ff_int: shared with the Python plant */
+
+#define FF_NX (FF_NQ + FF_NV)
+
+/* Generated model functions (model.c, CasADi); every one takes the mass properties p last. */
+typedef int (*ff_work_fn)(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_state_derivative(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_state_derivative_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_body_poses(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_body_poses_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_end_effector_poses(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_end_effector_poses_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_momentum(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_momentum_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+
+const char* const ff_log_category_names[FF_N_LOG_CATEGORIES] = {"logStatusError", "logStatusWarning",
+                                                                "logStatusInfo"};
+
+/* Output groups (bit mask of what is up to date). */
+#define FF_G_STATE 1u
+#define FF_G_POSE 2u
+#define FF_G_EE 4u
+#define FF_G_MOMENTUM 8u
+
+/* Everything an FMU state snapshot holds. */
+typedef struct {
+  double r[FF_N_REAL]; /* Float64 variables by value reference */
+  double x[FF_NX];     /* plant state (q, v) */
+  double h;            /* integrator's next trial step, carried between doSteps (as the Python plant) */
+  double time;
+  double start_time;
+  int max_steps;
+  int mode;
+  unsigned valid; /* FF_G_* output groups up to date with x */
+} ff_snapshot;
+
+struct ff_instance {
+  ff_snapshot s;
+  char* name;
+  void* host;
+  ff_log_fn log;
+  int logging_on;
+  unsigned categories;
+  ff_calloc_fn calloc_fn;
+  ff_free_fn free_fn;
+  /* CasADi scratch, sized for the largest of the four functions */
+  ff_casadi_mem mem;
+  void* scratch;
+  /* integrator work and output buffers */
+  double x_try[FF_NX];
+  double work[9 * FF_NX];
+  double body_pos[3 * FF_NBODY], body_rot[9 * FF_NBODY];
+  double ee_pos[3 * FF_NEE_ALLOC], ee_rot[9 * FF_NEE_ALLOC];
+  double p_lin[3], l_ang[3];
+};
+
+static const char* mode_name(int mode) {
+  switch (mode) {
+    case FF_MODE_INSTANTIATED: return "instantiated (not initialized)";
+    case FF_MODE_INIT: return "in initialization mode";
+    case FF_MODE_STEP: return "in step mode";
+    case FF_MODE_TERMINATED: return "terminated";
+    default: return "in the error state after a failed call (reset it, or restore an FMU state)";
+  }
+}
+
+/* ------------------------------------------------------------------------------- logging */
+
+ff_status ff_log(ff_instance* c, ff_status status, const char* fmt, ...) {
+  char buf[1024];
+  va_list ap;
+  unsigned bit = status >= FF_ERROR ? FF_LOG_ERROR : (status == FF_WARNING ? FF_LOG_WARNING : FF_LOG_INFO);
+  const char* category = ff_log_category_names[status >= FF_ERROR ? 0 : (status == FF_WARNING ? 1 : 2)];
+  if (!c || !c->log) return status;
+  /* Errors and warnings always reach the importer; info only with debug logging on. */
+  if (bit == FF_LOG_INFO && !(c->logging_on && (c->categories & FF_LOG_INFO))) return status;
+  va_start(ap, fmt);
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  c->log(c->host, c->name, status, category, buf);
+  return status;
+}
+
+ff_status ff_unsupported(ff_instance* c, const char* function) {
+  return ff_log(c, FF_ERROR, "%s is not supported by this FMU (co-simulation, no event mode, no derivatives)",
+                function);
+}
+
+ff_status ff_set_debug_logging(ff_instance* c, int logging_on, size_t n_categories,
+                               const char* const categories[]) {
+  size_t i;
+  int k;
+  unsigned mask = 0;
+  if (n_categories > 0 && !categories) return ff_log(c, FF_ERROR, "setDebugLogging: categories is NULL");
+  for (i = 0; i < n_categories; ++i) {
+    int found = 0;
+    for (k = 0; k < FF_N_LOG_CATEGORIES; ++k)
+      if (categories[i] && strcmp(categories[i], ff_log_category_names[k]) == 0) {
+        mask |= 1u << k;
+        found = 1;
+      }
+    if (!found)
+      return ff_log(c, FF_ERROR, "setDebugLogging: unknown log category \"%s\" (have logStatusError, "
+                    "logStatusWarning, logStatusInfo)", categories[i] ? categories[i] : "(null)");
+  }
+  c->logging_on = logging_on ? 1 : 0;
+  c->categories = n_categories ? mask : (FF_LOG_ERROR | FF_LOG_WARNING | FF_LOG_INFO);
+  return FF_OK;
+}
+
+/* --------------------------------------------------------------------------- life cycle */
+
+static void load_start_values(ff_snapshot* s) {
+  memcpy(s->r, ff_start, sizeof s->r);
+  memcpy(s->x, s->r + FF_VR_Q0, sizeof(double) * FF_NQ);
+  memcpy(s->x + FF_NQ, s->r + FF_VR_V0, sizeof(double) * FF_NV);
+  s->h = 0.0;
+  s->time = s->start_time = 0.0;
+  s->r[0] = 0.0;
+  s->max_steps = FF_MAX_STEPS_START;
+  s->mode = FF_MODE_INSTANTIATED;
+  s->valid = 0;
+}
+
+static void scratch_size(ff_work_fn f, ff_int sz[4]) {
+  ff_int a = 0, r = 0, iw = 0, w = 0;
+  f(&a, &r, &iw, &w);
+  if (a > sz[0]) sz[0] = a;
+  if (r > sz[1]) sz[1] = r;
+  if (iw > sz[2]) sz[2] = iw;
+  if (w > sz[3]) sz[3] = w;
+}
+
+ff_instance* ff_new(const char* instance_name, void* host, ff_log_fn log, int logging_on,
+                    ff_calloc_fn calloc_fn, ff_free_fn free_fn) {
+  ff_instance* c;
+  ff_int sz[4] = {3, 2, 1, 1}; /* at least the arguments / results the core passes */
+  size_t n_name, bytes;
+  char* block;
+  const char* name = instance_name ? instance_name : "";
+  c = (ff_instance*)calloc_fn(1, sizeof(ff_instance));
+  if (!c) {
+    if (log) log(host, name, FF_ERROR, "logStatusError", "out of memory (instance)");
+    return NULL;
+  }
+  c->host = host;
+  c->log = log;
+  c->logging_on = logging_on ? 1 : 0;
+  c->categories = FF_LOG_ERROR | FF_LOG_WARNING | FF_LOG_INFO;
+  c->calloc_fn = calloc_fn;
+  c->free_fn = free_fn;
+  n_name = strlen(name) + 1;
+  c->name = (char*)calloc_fn(n_name, 1);
+  scratch_size(ff_state_derivative_work, sz);
+  scratch_size(ff_body_poses_work, sz);
+  scratch_size(ff_end_effector_poses_work, sz);
+  scratch_size(ff_momentum_work, sz);
+  bytes = sizeof(double*) * (size_t)(sz[0] + sz[1]) + sizeof(ff_int) * (size_t)sz[2] + sizeof(double) * (size_t)sz[3];
+  c->scratch = calloc_fn(1, bytes);
+  if (!c->name || !c->scratch) {
+    if (log) log(host, name, FF_ERROR, "logStatusError", "out of memory (model work arrays)");
+    if (c->name) free_fn(c->name);
+    if (c->scratch) free_fn(c->scratch);
+    free_fn(c);
+    return NULL;
+  }
+  memcpy(c->name, name, n_name);
+  /* w (doubles) first, then the pointer arrays and iw: every part stays aligned */
+  block = (char*)c->scratch;
+  c->mem.w = (double*)block;
+  block += sizeof(double) * (size_t)sz[3];
+  c->mem.arg = (const double**)(void*)block;
+  block += sizeof(double*) * (size_t)sz[0];
+  c->mem.res = (double**)(void*)block;
+  block += sizeof(double*) * (size_t)sz[1];
+  c->mem.iw = (ff_int*)(void*)block;
+  load_start_values(&c->s);
+  return c;
+}
+
+void ff_free(ff_instance* c) {
+  if (!c) return;
+  c->free_fn(c->scratch);
+  c->free_fn(c->name);
+  c->free_fn(c);
+}
+
+void* ff_host(const ff_instance* c) { return c ? c->host : NULL; }
+ff_mode ff_get_mode(const ff_instance* c) { return (ff_mode)c->s.mode; }
+double ff_time(const ff_instance* c) { return c->s.time; }
+
+ff_status ff_setup(ff_instance* c, int tolerance_defined, double tolerance, double start_time) {
+  if (c->s.mode != FF_MODE_INSTANTIATED)
+    return ff_log(c, FF_ERROR, "setupExperiment: only allowed after instantiation (the FMU is %s)",
+                  mode_name(c->s.mode));
+  if (!isfinite(start_time)) return ff_log(c, FF_ERROR, "startTime = %g is not finite", start_time);
+  c->s.start_time = c->s.time = c->s.r[0] = start_time;
+  if (tolerance_defined) {
+    if (!(tolerance > 0.0) || !isfinite(tolerance))
+      return ff_log(c, FF_ERROR, "tolerance = %g: must be > 0", tolerance);
+    c->s.r[FF_VR_RTOL] = tolerance;
+    ff_log(c, FF_OK, "rtol = %g from the experiment's tolerance", tolerance);
+  }
+  return FF_OK;
+}
+
+ff_status ff_enter_init(ff_instance* c) {
+  if (c->s.mode != FF_MODE_INSTANTIATED)
+    return ff_log(c, FF_ERROR, "enterInitializationMode: the FMU is %s", mode_name(c->s.mode));
+  c->s.mode = FF_MODE_INIT;
+  c->s.valid = 0;
+  return FF_OK;
+}
+
+/* rtol, atol, h_max, max_steps: checked at exitInitializationMode and before every step
+ * (they are tunable). */
+static ff_status check_tunables(ff_instance* c) {
+  const double* r = c->s.r;
+  if (!(r[FF_VR_RTOL] > 0.0) || !isfinite(r[FF_VR_RTOL]))
+    return ff_log(c, FF_ERROR, "rtol = %g: must be > 0", r[FF_VR_RTOL]);
+  if (!(r[FF_VR_ATOL] > 0.0) || !isfinite(r[FF_VR_ATOL]))
+    return ff_log(c, FF_ERROR, "atol = %g: must be > 0", r[FF_VR_ATOL]);
+  if (!(r[FF_VR_HMAX] >= 0.0) || !isfinite(r[FF_VR_HMAX]))
+    return ff_log(c, FF_ERROR, "h_max = %g: must be >= 0 (0: no limit)", r[FF_VR_HMAX]);
+  if (c->s.max_steps < 1) return ff_log(c, FF_ERROR, "max_steps = %d: must be >= 1", c->s.max_steps);
+  return FF_OK;
+}
+
+ff_status ff_exit_init(ff_instance* c) {
+  int i, b;
+  ff_status status = FF_OK;
+  const double* r = c->s.r;
+  if (c->s.mode != FF_MODE_INIT)
+    return ff_log(c, FF_ERROR, "exitInitializationMode: the FMU is %s, not in initialization mode",
+                  mode_name(c->s.mode));
+  for (i = FF_VR_Q0; i < FF_VR_V0 + FF_NV; ++i)
+    if (!isfinite(r[i])) {
+      c->s.mode = FF_MODE_ERROR;
+      return ff_log(c, FF_ERROR, "%s = %g: the initial state must be finite", ff_name[i], r[i]);
+    }
+  for (b = 0; b < FF_NBODY; ++b) {
+    const double* pb = r + FF_VR_P + 7 * b;
+    if (!(pb[0] > 0.0) || !isfinite(pb[0])) {
+      c->s.mode = FF_MODE_ERROR;
+      return ff_log(c, FF_ERROR, "%s = %g: a mass must be > 0", ff_name[FF_VR_P + 7 * b], pb[0]);
+    }
+    for (i = 1; i < 7; ++i)
+      if (!isfinite(pb[i]) || ((i == 1 || i == 4 || i == 6) && pb[i] < 0.0)) {
+        c->s.mode = FF_MODE_ERROR;
+        return ff_log(c, FF_ERROR, "%s = %g: inertia entries must be finite, moments >= 0",
+                      ff_name[FF_VR_P + 7 * b + i], pb[i]);
+      }
+  }
+  if (check_tunables(c) != FF_OK) {
+    c->s.mode = FF_MODE_ERROR;
+    return FF_ERROR;
+  }
+  memcpy(c->s.x, r + FF_VR_Q0, sizeof(double) * FF_NQ);
+  memcpy(c->s.x + FF_NQ, r + FF_VR_V0, sizeof(double) * FF_NV);
+#if FF_QUAT >= 0
+  {
+    double* quat = c->s.x + FF_QUAT;
+    double norm = sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2] + quat[3] * quat[3]);
+    if (!(norm > 1e-6)) {
+      c->s.mode = FF_MODE_ERROR;
+      return ff_log(c, FF_ERROR, "the initial attitude quaternion %s..%s has norm %g: give a unit quaternion",
+                    ff_name[FF_VR_Q0 + FF_QUAT], ff_name[FF_VR_Q0 + FF_QUAT + 3], norm);
+    }
+    if (fabs(norm - 1.0) > 1e-12) {
+      for (i = 0; i < 4; ++i) quat[i] /= norm;
+      status = ff_log(c, FF_WARNING, "the initial attitude quaternion had norm %.17g; normalized", norm);
+    }
+  }
+#endif
+  c->s.h = 0.0;
+  c->s.time = c->s.r[0] = c->s.start_time;
+  c->s.valid = 0;
+  c->s.mode = FF_MODE_STEP;
+  return status;
+}
+
+ff_status ff_terminate(ff_instance* c) {
+  if (c->s.mode == FF_MODE_INSTANTIATED)
+    return ff_log(c, FF_ERROR, "terminate: the FMU has not been initialized");
+  c->s.mode = FF_MODE_TERMINATED;
+  return FF_OK;
+}
+
+ff_status ff_reset(ff_instance* c) {
+  load_start_values(&c->s);
+  return FF_OK;
+}
+
+/* ------------------------------------------------------------------------------ outputs */
+
+static int call2(int (*f)(const double**, double**, ff_int*, double*, int), ff_instance* c, const double* a0,
+                 const double* a1, const double* a2, double* r0, double* r1) {
+  c->mem.arg[0] = a0;
+  c->mem.arg[1] = a1;
+  c->mem.arg[2] = a2;
+  c->mem.res[0] = r0;
+  c->mem.res[1] = r1;
+  return f(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0);
+}
+
+/* Bring the output groups in `need` up to date with x. */
+static ff_status refresh(ff_instance* c, unsigned need) {
+  ff_snapshot* s = &c->s;
+  const double* q = s->x;
+  const double* v = s->x + FF_NQ;
+  const double* p = s->r + FF_VR_P;
+  int i, j;
+  if (s->mode == FF_MODE_INSTANTIATED || s->mode == FF_MODE_INIT) {
+    /* before exitInitializationMode the outputs follow the initial-state parameters */
+    memcpy(s->x, s->r + FF_VR_Q0, sizeof(double) * FF_NQ);
+    memcpy(s->x + FF_NQ, s->r + FF_VR_V0, sizeof(double) * FF_NV);
+    s->valid = 0;
+  }
+  need &= ~s->valid;
+  if (need & FF_G_STATE) memcpy(s->r + FF_VR_Q, s->x, sizeof(double) * FF_NX);
+  if (need & FF_G_POSE) {
+    /* body_poses: positions (n_body x 3), rotations (n_body x 9, each row a column-major 3x3),
+     * both column-major; the spacecraft is body 0 */
+    if (call2(ff_body_poses, c, q, p, NULL, c->body_pos, c->body_rot))
+      return ff_log(c, FF_ERROR, "evaluation of the body poses failed");
+    for (j = 0; j < 3; ++j) s->r[FF_VR_R0 + j] = c->body_pos[j * FF_NBODY];
+    for (i = 0; i < 3; ++i)
+      for (j = 0; j < 3; ++j) s->r[FF_VR_T0 + 3 * i + j] = c->body_rot[(3 * j + i) * FF_NBODY];
+  }
+  if (need & FF_G_EE) {
+    if (call2(ff_end_effector_poses, c, q, p, NULL, c->ee_pos, c->ee_rot))
+      return ff_log(c, FF_ERROR, "evaluation of the end-effector poses failed");
+    for (i = 0; i < FF_NEE; ++i)
+      for (j = 0; j < 3; ++j) s->r[FF_VR_EE + 3 * i + j] = c->ee_pos[j * FF_NEE + i];
+  }
+  if (need & FF_G_MOMENTUM) {
+    if (call2(ff_momentum, c, q, v, p, c->p_lin, c->l_ang))
+      return ff_log(c, FF_ERROR, "evaluation of the momentum failed");
+    for (j = 0; j < 3; ++j) {
+      s->r[FF_VR_PLIN + j] = c->p_lin[j];
+      s->r[FF_VR_LANG + j] = c->l_ang[j];
+    }
+  }
+  s->valid |= need;
+  return FF_OK;
+}
+
+static unsigned group_of(int kind) {
+  switch (kind) {
+    case FF_K_OUT_STATE: return FF_G_STATE;
+    case FF_K_OUT_POSE: return FF_G_POSE;
+    case FF_K_OUT_EE: return FF_G_EE;
+    case FF_K_OUT_MOMENTUM: return FF_G_MOMENTUM;
+    default: return 0;
+  }
+}
+
+/* ------------------------------------------------------------------------------- values */
+
+ff_status ff_get_real(ff_instance* c, const unsigned int vr[], size_t n, double value[]) {
+  size_t i;
+  unsigned need = 0;
+  if (n == 0) return FF_OK;
+  if (!vr || !value) return ff_log(c, FF_ERROR, "getReal/getFloat64: NULL array");
+  for (i = 0; i < n; ++i) {
+    if (vr[i] >= FF_N_REAL) return ff_log(c, FF_ERROR, "get: %u is not a Float64 value reference", vr[i]);
+    need |= group_of(ff_kind[vr[i]]);
+  }
+  if (need && refresh(c, need) != FF_OK) return FF_ERROR;
+  for (i = 0; i < n; ++i) value[i] = vr[i] == 0 ? c->s.time : c->s.r[vr[i]];
+  return FF_OK;
+}
+
+ff_status ff_set_real(ff_instance* c, const unsigned int vr[], size_t n, const double value[]) {
+  size_t i;
+  int mode = c->s.mode, fixed_changed = 0;
+  if (n == 0) return FF_OK;
+  if (!vr || !value) return ff_log(c, FF_ERROR, "setReal/setFloat64: NULL array");
+  for (i = 0; i < n; ++i) { /* check all first: a refused call changes nothing */
+    int kind;
+    if (vr[i] >= FF_N_REAL) return ff_log(c, FF_ERROR, "set: %u is not a Float64 value reference", vr[i]);
+    kind = ff_kind[vr[i]];
+    if (kind == FF_K_TIME || group_of(kind) || kind == FF_K_CONSTANT)
+      return ff_log(c, FF_ERROR, "%s cannot be set (%s)", ff_name[vr[i]],
+                    kind == FF_K_TIME ? "the independent variable"
+                    : kind == FF_K_CONSTANT ? "a constant: the model does not depend on it"
+                                            : "an output");
+    if (kind == FF_K_FIXED && mode != FF_MODE_INSTANTIATED && mode != FF_MODE_INIT)
+      return ff_log(c, FF_ERROR, "%s is a fixed parameter: set it before exitInitializationMode, or reset "
+                    "(the FMU is %s)", ff_name[vr[i]], mode_name(mode));
+    if (mode == FF_MODE_TERMINATED || mode == FF_MODE_ERROR)
+      return ff_log(c, FF_ERROR, "%s cannot be set: the FMU is %s", ff_name[vr[i]], mode_name(mode));
+  }
+  for (i = 0; i < n; ++i) {
+    c->s.r[vr[i]] = value[i];
+    if (ff_kind[vr[i]] == FF_K_FIXED) fixed_changed = 1;
+  }
+  if (fixed_changed) c->s.valid = 0;
+  return FF_OK;
+}
+
+ff_status ff_get_int(ff_instance* c, const unsigned int vr[], size_t n, int value[]) {
+  size_t i;
+  if (n == 0) return FF_OK;
+  if (!vr || !value) return ff_log(c, FF_ERROR, "getInteger/getInt32: NULL array");
+  for (i = 0; i < n; ++i) {
+    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "get: %u is not an integer value reference", vr[i]);
+    value[i] = c->s.max_steps;
+  }
+  return FF_OK;
+}
+
+ff_status ff_set_int(ff_instance* c, const unsigned int vr[], size_t n, const int value[]) {
+  size_t i;
+  if (n == 0) return FF_OK;
+  if (!vr || !value) return ff_log(c, FF_ERROR, "setInteger/setInt32: NULL array");
+  for (i = 0; i < n; ++i)
+    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "set: %u is not an integer value reference", vr[i]);
+  if (c->s.mode == FF_MODE_TERMINATED || c->s.mode == FF_MODE_ERROR)
+    return ff_log(c, FF_ERROR, "max_steps cannot be set: the FMU is %s", mode_name(c->s.mode));
+  for (i = 0; i < n; ++i) c->s.max_steps = value[i];
+  return FF_OK;
+}
+
+ff_status ff_no_variables(ff_instance* c, const char* type_name, const unsigned int vr[], size_t n) {
+  if (n == 0) return FF_OK;
+  return ff_log(c, FF_ERROR, "value reference %u: this FMU has no %s variables", vr ? vr[0] : 0u, type_name);
+}
+
+/* --------------------------------------------------------------------------------- step */
+
+static const char* integrator_message(int code) {
+  switch (code) {
+    case 1: return "the state became non-finite";
+    case 2: return "step size underflow";
+    case 3: return "more than max_steps internal steps (raise max_steps or rtol/atol)";
+    case 4: return "evaluation of the state derivative failed";
+    default: return "unknown integrator failure";
+  }
+}
+
+static ff_status step_error(ff_instance* c) {
+  c->s.mode = FF_MODE_ERROR;
+  return FF_ERROR;
+}
+
+ff_status ff_do_step(ff_instance* c, double t, double dt) {
+  ff_snapshot* s = &c->s;
+  const double* u = s->r + FF_VR_U;
+  const double* p = s->r + FF_VR_P;
+  double h = s->h, h_max, sub;
+  int i, k, n_sub = 1, n_steps = 0, code;
+  if (s->mode != FF_MODE_STEP)
+    return ff_log(c, FF_ERROR, "doStep: the FMU is %s, not in step mode", mode_name(s->mode));
+  if (!(dt > 0.0) || !isfinite(dt)) {
+    ff_log(c, FF_ERROR, "doStep: communicationStepSize = %g at t = %.17g; it must be > 0", dt, t);
+    return step_error(c);
+  }
+  if (!isfinite(t) || fabs(t - s->time) > 1e-9 * (1.0 + fabs(s->time))) {
+    ff_log(c, FF_ERROR, "doStep: currentCommunicationPoint = %.17g, but the FMU is at t = %.17g", t, s->time);
+    return step_error(c);
+  }
+  for (i = 0; i < FF_NU; ++i)
+    if (!isfinite(u[i])) {
+      ff_log(c, FF_ERROR, "doStep at t = %.17g: input %s = %g is not finite", t, ff_name[FF_VR_U + i], u[i]);
+      return step_error(c);
+    }
+  if (check_tunables(c) != FF_OK) return step_error(c);
+  h_max = s->r[FF_VR_HMAX];
+  if (h_max > 0.0 && dt > h_max) {
+    if (dt / h_max > 1e7) {
+      ff_log(c, FF_ERROR, "doStep: h_max = %g splits the step of %g s into more than 1e7 parts", h_max, dt);
+      return step_error(c);
+    }
+    n_sub = (int)ceil(dt / h_max * (1.0 - 1e-12));
+  }
+  sub = dt / n_sub;
+  memcpy(c->x_try, s->x, sizeof c->x_try); /* the state changes only when the whole step succeeds */
+  for (k = 0; k < n_sub; ++k) {
+    code = ff_dopri5(ff_state_derivative, FF_NX, u, p, c->x_try, sub, s->r[FF_VR_RTOL], s->r[FF_VR_ATOL], &h,
+                     s->max_steps, c->work, &c->mem, &n_steps);
+    if (code) {
+      ff_log(c, FF_ERROR, "doStep from t = %.17g over %g s: %s", t, dt, integrator_message(code));
+      return step_error(c);
+    }
+  }
+  memcpy(s->x, c->x_try, sizeof c->x_try);
+  s->h = h;
+  s->time = s->r[0] = t + dt;
+  s->valid = 0;
+  return FF_OK;
+}
+
+/* --------------------------------------------------------------------------- FMU states */
+
+ff_status ff_get_state(ff_instance* c, void** state) {
+  if (!state) return ff_log(c, FF_ERROR, "getFMUState: NULL pointer");
+  if (!*state) {
+    *state = c->calloc_fn(1, sizeof(ff_snapshot));
+    if (!*state) return ff_log(c, FF_ERROR, "getFMUState: out of memory");
+  }
+  memcpy(*state, &c->s, sizeof(ff_snapshot));
+  return FF_OK;
+}
+
+ff_status ff_set_state(ff_instance* c, const void* state) {
+  if (!state) return ff_log(c, FF_ERROR, "setFMUState: NULL state");
+  memcpy(&c->s, state, sizeof(ff_snapshot));
+  return FF_OK;
+}
+
+ff_status ff_free_state(ff_instance* c, void** state) {
+  if (state && *state) {
+    c->free_fn(*state);
+    *state = NULL;
+  }
+  return FF_OK;
+}
+
+/* Serialized form: "FFS1", the snapshot size (4 bytes), a hash of the instantiation token
+ * (8 bytes), then the snapshot; only this build of this FMU on this platform reads it back. */
+#define FF_SER_HEADER 16
+
+static unsigned long long token_hash(void) {
+  unsigned long long h = 1469598103934665603ull; /* FNV-1a */
+  const unsigned char* s = (const unsigned char*)FF_INSTANTIATION_TOKEN;
+  while (*s) h = (h ^ *s++) * 1099511628211ull;
+  return h;
+}
+
+size_t ff_serialized_size(void) { return FF_SER_HEADER + sizeof(ff_snapshot); }
+
+ff_status ff_serialize(ff_instance* c, const void* state, unsigned char* buffer, size_t size) {
+  unsigned int n = (unsigned int)sizeof(ff_snapshot);
+  unsigned long long hash = token_hash();
+  if (!state || !buffer) return ff_log(c, FF_ERROR, "serializeFMUState: NULL pointer");
+  if (size < ff_serialized_size())
+    return ff_log(c, FF_ERROR, "serializeFMUState: buffer of %lu bytes, need %lu", (unsigned long)size,
+                  (unsigned long)ff_serialized_size());
+  memcpy(buffer, "FFS1", 4);
+  memcpy(buffer + 4, &n, 4);
+  memcpy(buffer + 8, &hash, 8);
+  memcpy(buffer + FF_SER_HEADER, state, sizeof(ff_snapshot));
+  return FF_OK;
+}
+
+ff_status ff_deserialize(ff_instance* c, const unsigned char* buffer, size_t size, void** state) {
+  unsigned int n;
+  unsigned long long hash;
+  if (!buffer || !state) return ff_log(c, FF_ERROR, "deserializeFMUState: NULL pointer");
+  if (size != ff_serialized_size() || memcmp(buffer, "FFS1", 4) != 0)
+    return ff_log(c, FF_ERROR, "deserializeFMUState: not a state of this FMU (size %lu)", (unsigned long)size);
+  memcpy(&n, buffer + 4, 4);
+  memcpy(&hash, buffer + 8, 8);
+  if (n != sizeof(ff_snapshot) || hash != token_hash())
+    return ff_log(c, FF_ERROR, "deserializeFMUState: the state was saved by another FMU or build");
+  if (!*state) {
+    *state = c->calloc_fn(1, sizeof(ff_snapshot));
+    if (!*state) return ff_log(c, FF_ERROR, "deserializeFMUState: out of memory");
+  }
+  memcpy(*state, buffer + FF_SER_HEADER, sizeof(ff_snapshot));
+  return FF_OK;
+}
