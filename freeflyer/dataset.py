@@ -63,12 +63,14 @@ def _get(cfg: dict, dotted: str):
     return node
 
 
-def _swept_keys(run_dir: Path, root: Path) -> list[str]:
-    keys = []
+def _swept_values(run_dir: Path, root: Path) -> dict[str, str]:
+    """key -> value text of the Hive-style directory names between ``root`` and ``run_dir``."""
+    out = {}
     for part in run_dir.relative_to(root).parts:
         if "=" in part:
-            keys.append(part.split("=", 1)[0])
-    return keys
+            key, value = part.split("=", 1)
+            out[key] = value
+    return out
 
 
 def read_run(run_dir, root=None) -> tuple[pd.DataFrame, dict]:
@@ -117,8 +119,12 @@ def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
             continue
         cfg = yaml.safe_load(meta["config"]) or {}
         ident = {"run": str(run_dir.relative_to(root)), "status": meta.get("status"), "message": meta.get("message", "")}
-        for key in (*IDENTITY_KEYS, *_swept_keys(run_dir, root)):
+        for key in IDENTITY_KEYS:
             ident[key] = _get(cfg, key)
+        for key, text in _swept_values(run_dir, root).items():
+            value = _get(cfg, key)
+            # a config-group override (controller=tj) names an option: keep its name, not its content
+            ident[key] = text if value is None or isinstance(value, (dict, list)) else value
         if frame.empty:
             frame = pd.DataFrame({"t": [np.nan]})
         for key, value in reversed(list(ident.items())):

@@ -2,12 +2,10 @@
 :meth:`Robot.body_poses`, target marker from ``target_x``/``target_y``.
 
 Frames are drawn on the Agg canvas and written with matplotlib's Pillow writer (Pillow is a
-dependency of matplotlib), to a temporary file renamed into place.
+dependency of matplotlib) to a temporary file renamed into place.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -15,11 +13,12 @@ from matplotlib.animation import PillowWriter
 
 from .drawing import RobotArtist, outline_bounds, robot_outline
 from .figures import new_figure, pm4b_frames
+from .io import atomic_path
 
 __all__ = ["animate_pm4b"]
 
 
-def animate_pm4b(df, path, *, frames: int = 48, fps: int = 8, dpi: int = 72) -> Path:
+def animate_pm4b(df, path, *, frames: int = 48, fps: int = 8, dpi: int = 80) -> Path:
     """Write the animated view of P&M Fig. 4(b) to ``path`` (a .gif), atomically.
 
     ``frames`` samples evenly spaced in time (the last frame is the last sample).
@@ -33,8 +32,10 @@ def animate_pm4b(df, path, *, frames: int = 48, fps: int = 8, dpi: int = 72) -> 
     xmin, xmax = min(xmin, np.nanmin(tx)), max(xmax, np.nanmax(tx))
     ymin, ymax = min(ymin, np.nanmin(ty)), max(ymax, np.nanmax(ty))
     pad = 0.05 * max(xmax - xmin, ymax - ymin)
+    width = 6.0   # in; the height follows the data's aspect ratio (equal axes), plus room for the labels
+    height = float(np.clip(width * (ymax - ymin + 2 * pad) / (xmax - xmin + 2 * pad), 2.5, 8.0)) + 0.9
     fig, (ax,) = new_figure("pm_fig4b_anim", "P&M Fig. 4(b) — animated view, MB1, 10 % model error",
-                            size=(5.0, 5.0))
+                            size=(width, height))
     ax.set_xlim(xmin - pad, xmax + pad)
     ax.set_ylim(ymin - pad, ymax + pad)
     ax.set_aspect("equal")
@@ -47,20 +48,11 @@ def animate_pm4b(df, path, *, frames: int = 48, fps: int = 8, dpi: int = 72) -> 
     ax.legend(fontsize=7, loc="lower right")
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".gif")
-    os.close(fd)
-    try:
-        writer = PillowWriter(fps=fps)
-        with writer.saving(fig, tmp, dpi):
-            for k, outline in zip(idx, outlines):
-                artist.update(outline)
-                target.set_data([tx[k]], [ty[k]])
-                phase = run["phase"].iloc[k]
-                clock.set_text(f"t = {t[k]:5.2f} s   {phase}")
-                writer.grab_frame()
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    writer = PillowWriter(fps=fps)
+    with atomic_path(path, suffix=".gif") as tmp, writer.saving(fig, str(tmp), dpi):
+        for k, outline in zip(idx, outlines):
+            artist.update(outline)
+            target.set_data([tx[k]], [ty[k]])
+            clock.set_text(f"t = {t[k]:5.2f} s   {run['phase'].iloc[k]}")
+            writer.grab_frame()
     return path

@@ -16,7 +16,7 @@ import pandas as pd
 
 __all__ = ["NotInDataset", "PM_NOMINAL", "PM_PAPER_RUN", "PM_T_F", "EXTRA_FILES", "select_run", "runs_matching",
            "describe", "robot_for", "configurations", "capture_start", "thrust_magnitude", "joint_columns",
-           "run_measures", "run_table", "monte_carlo_runs", "monte_carlo_table", "load_extras"]
+           "run_measures", "monte_carlo_runs", "monte_carlo_table", "load_extras"]
 
 # P&M §IV.2: the planner's nominal settings (a2 = 0.2 a1, symmetric grasp) ...
 PM_NOMINAL = {"planner.decel_ratio": 0.2, "planner.grasp_misalignment_deg": 0.0}
@@ -134,21 +134,6 @@ def run_measures(run: pd.DataFrame, end_effector: str = "arm1_ee") -> dict:
             "torque_peak": float(np.nanmax(np.abs(run[joint_columns(run)].to_numpy(float))))}
 
 
-_RUN_KEYS = ("scenario.name", "robot.name", "controller.name", "controller.attitude_mode", "uncertainty.level",
-             "uncertainty.seed", "planner.decel_ratio", "planner.grasp_misalignment_deg")
-
-
-def run_table(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per run: run, status, message, identity keys, samples, last sample time."""
-    cols = ["run", "status", "message", *[k for k in _RUN_KEYS if k in df.columns]]
-    if df.empty:
-        return pd.DataFrame(columns=[*cols, "samples", "t_end"])
-    first = df.groupby("run", sort=True)[cols[1:]].first()
-    first["samples"] = df.groupby("run", sort=True)["t"].count()
-    first["t_end"] = df.groupby("run", sort=True)["t"].max()
-    return first.reset_index()
-
-
 def monte_carlo_runs(df: pd.DataFrame) -> pd.DataFrame:
     """One row per pm_capture run of the uncertainty study (nominal planner, controllers
     MB1/MB2/TJ): its identity, status and measures (NaN for runs that did not end ok).
@@ -156,8 +141,8 @@ def monte_carlo_runs(df: pd.DataFrame) -> pd.DataFrame:
     keys = {"scenario.name": "pm_capture", **PM_NOMINAL}
     rows = []
     seen = set()
-    for name in runs_matching(df, keys):
-        run = df[df["run"] == name]
+    sub = df[_mask(df, keys)] if not df.empty else df
+    for name, run in (sub.groupby("run", sort=True) if len(sub) else []):
         ident = (str(run["controller.name"].iloc[0]), float(run["uncertainty.level"].iloc[0]),
                  int(run["uncertainty.seed"].iloc[0]))
         if ident[0] not in MC_CONTROLLERS or ident in seen:

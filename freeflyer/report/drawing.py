@@ -44,10 +44,10 @@ def outline_bounds(outlines) -> tuple[float, float, float, float]:
 class RobotArtist:
     """Matplotlib artists of one posture in the x-y plane, updatable (for animations)."""
 
-    def __init__(self, ax, outline: dict, *, color="C0", alpha=1.0, label=None, zorder=2):
+    def __init__(self, ax, outline: dict, *, color="C0", alpha=1.0, label=None, zorder=2, fill=True):
         self.ax = ax
-        self.body = Circle(outline["center"][:2], outline["radius"], fill=True, facecolor=color, edgecolor=color,
-                           alpha=0.25 * alpha, zorder=zorder)
+        self.body = Circle(outline["center"][:2], outline["radius"], fill=fill, facecolor=color, edgecolor=color,
+                           alpha=(0.25 if fill else 0.6) * alpha, lw=1.0, zorder=zorder)
         ax.add_patch(self.body)
         (self.heading,) = ax.plot([], [], color=color, lw=1.0, alpha=alpha, label="_heading", zorder=zorder)
         self.links = []
@@ -71,8 +71,9 @@ class RobotArtist:
         return [self.body, self.heading, *self.links, *self.mounts]
 
 
-def draw_snapshots(ax, robot, qs, times, *, cmap="viridis") -> list[dict]:
-    """Postures ``qs`` (at ``times``, s) overlaid, early light to late dark; returns the outlines."""
+def draw_snapshots(ax, robot, qs, times, *, cmap="viridis", labels=None) -> list[dict]:
+    """Postures ``qs`` (at ``times``, s) overlaid, early light to late dark (spacecraft circles
+    unfilled so that overlaps stay readable); returns the outlines."""
     import matplotlib
 
     colors = matplotlib.colormaps[cmap](np.linspace(0.15, 0.9, len(qs)))
@@ -80,12 +81,12 @@ def draw_snapshots(ax, robot, qs, times, *, cmap="viridis") -> list[dict]:
     for k, (q, t) in enumerate(zip(qs, times)):
         o = robot_outline(robot, q)
         outlines.append(o)
-        RobotArtist(ax, o, color=colors[k], alpha=0.35 + 0.65 * (k + 1) / len(qs), label=f"t = {t:.1f} s")
-    xmin, xmax, ymin, ymax = outline_bounds(outlines)
-    pad = 0.05 * max(xmax - xmin, ymax - ymin)
-    ax.set_xlim(xmin - pad, xmax + pad)
-    ax.set_ylim(ymin - pad, ymax + pad)
+        RobotArtist(ax, o, color=colors[k], alpha=0.35 + 0.65 * (k + 1) / len(qs), fill=False,
+                    label=labels[k] if labels else f"t = {t:.1f} s")
     ax.set_aspect("equal", adjustable="datalim")
+    ax.margins(0.05)
+    ax.relim()
+    ax.autoscale_view()
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     return outlines

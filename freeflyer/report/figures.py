@@ -9,8 +9,6 @@ Data lines have labels; helper lines (markers, limits) have labels starting with
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -20,9 +18,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .data import (PM_NOMINAL, PM_PAPER_RUN, NotInDataset, capture_start, configurations, monte_carlo_table,
+from .data import (PM_PAPER_RUN, NotInDataset, capture_start, configurations, monte_carlo_table,
                    robot_for, select_run)
 from .drawing import draw_snapshots
+from .io import write_bytes_atomic
 
 __all__ = ["FigureSpec", "FIGURES", "new_figure", "save_figure",
            "fig_pm2_singularity", "fig_pm4a_joint_angles", "fig_pm4b_snapshots", "fig_pm5_grasp_torque",
@@ -45,18 +44,6 @@ def new_figure(fig_id: str, caption: str, nrows: int = 1, ncols: int = 1, size=(
     return fig, axes.ravel()
 
 
-def _atomic_bytes(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
 def save_figure(fig: Figure, out_dir, name: str, formats=("png", "svg"), dpi: int = 110) -> dict[str, Path]:
     """Write ``out_dir/name.<fmt>`` for each format, atomically; returns {fmt: path}."""
     out = {}
@@ -66,7 +53,7 @@ def save_figure(fig: Figure, out_dir, name: str, formats=("png", "svg"), dpi: in
         with matplotlib.rc_context({"svg.hashsalt": "freeflyer"}):
             fig.savefig(buf, format=fmt, dpi=dpi, metadata=meta)
         path = Path(out_dir) / f"{name}.{fmt}"
-        _atomic_bytes(path, buf.getvalue())
+        write_bytes_atomic(path, buf.getvalue())
         out[fmt] = path
     return out
 
@@ -80,6 +67,12 @@ def _mark_capture(ax, run, label="_capture start"):
 
 def _pm_run(df, what, **keys):
     return select_run(df, {**PM_PAPER_RUN, **keys}, what)
+
+
+def _tag(run, text):
+    """Legend text, with the run's status when it did not end ok."""
+    status = run.attrs.get("status", "ok")
+    return text if status == "ok" else f"{text} ({status})"
 
 
 def _t(run):
@@ -100,8 +93,7 @@ def fig_pm2_singularity(df, extras=None) -> Figure:
     fig, (ax, axb) = new_figure("pm_fig2", "P&M Fig. 2 — attitude error through the Euler-angle singularity "
                                 "(β = 90° at t = 4.75 s)", 2, 1, size=(7.0, 5.0), sharex=True)
     for c, run in runs.items():
-        status = "" if run.attrs["status"] == "ok" else f" ({run.attrs['status']})"
-        ax.plot(_t(run), _col(run, "sc_att_err") * DEG, label=f"{CTRL_LABEL[c]}{status}")
+        ax.plot(_t(run), _col(run, "sc_att_err") * DEG, label=_tag(run, CTRL_LABEL[c]))
     for a in (ax, axb):
         a.axvline(4.75, color="0.5", ls=":", lw=1.0, label="_singularity")
     ax.set_ylabel("attitude error (deg)")
@@ -154,7 +146,8 @@ def fig_pm4b_snapshots(df, extras=None, n_snapshots: int = 6) -> Figure:
     x0, y0 = _col(run, "q_x_cm"), _col(run, "q_y_cm")
     ax.plot(x0, y0, "--", color="0.4", lw=0.8, label="system CM")
     ax.legend(fontsize=7, loc="best")
-    ax.autoscale()
+    ax.relim()
+    ax.autoscale_view()
     return fig
 
 
@@ -166,7 +159,7 @@ def fig_pm5_grasp_torque(df, extras=None) -> Figure:
                            2, 1, size=(7.0, 5.0), sharex=True, sharey=True)
     for ax, (run, g), tag in zip(axes, runs, "ab"):
         t, n = _t(run), _col(run, "u_n_z")
-        ax.plot(t, n, label="symmetric grasp" if g == 0 else f"{g:g}° misalignment")
+        ax.plot(t, n, label=_tag(run, "symmetric grasp" if g == 0 else f"{g:g}° misalignment"))
         ax.axvspan(11.0, 15.0, color="0.9", label="_capture window")
         w = (t > 11.0) & (t < 15.0)
         if w.any():
@@ -189,7 +182,7 @@ def fig_pm6_decel_ratio(df, extras=None) -> Figure:
     fig, (a, b, c) = new_figure("pm_fig6", "P&M Fig. 6 — deceleration a2 = 0.2 a1 vs a2 = a1 (MB1)", 3, 1,
                                 size=(7.0, 7.5), sharex=True)
     for run, r in runs:
-        tag = "a2 = 0.2 a1" if r == 0.2 else "a2 = a1"
+        tag = _tag(run, "a2 = 0.2 a1" if r == 0.2 else "a2 = a1")
         ls = "-" if r == 0.2 else "--"
         t = _t(run)
         a.plot(t, _col(run, "u_f_x"), ls, color="C0", label=f"{tag}: f_x")
@@ -218,7 +211,7 @@ def fig_pm7_mb1_vs_tj(df, extras=None) -> Figure:
                                 sharex=True)
     for ctrl, run in runs.items():
         ls = "-" if ctrl == "mb1" else "--"
-        lab = CTRL_LABEL[ctrl]
+        lab = _tag(run, CTRL_LABEL[ctrl])
         t = _t(run)
         a.plot(t, _col(run, "ee_pos_err_arm1_ee") * MM, ls, label=lab)
         b.plot(t, _col(run, "u_f_x"), ls, color="C0", label=f"{lab}: f_x")
@@ -378,8 +371,7 @@ def fig_uy5_capture(df, extras=None) -> Figure:
     t = _t(run)
     a.plot(_col(run, "ee_des_x"), _col(run, "ee_des_y"), "-", color="k", lw=3, alpha=0.3, label="prescribed line")
     a.plot(_col(run, "ee_x"), _col(run, "ee_y"), "-", color="C3", label="end effector")
-    draw_snapshots(a, robot, configurations(run, robot)[:1], t[:1])
-    a.autoscale()
+    draw_snapshots(a, robot, configurations(run, robot)[:1], t[:1], labels=["initial posture"])
     a.set_title("(a) initial posture and prescribed trajectory", fontsize=9)
     a.legend(fontsize=7)
     pos = np.stack([_col(run, f"ee_{w}") for w in "xyz"], axis=1)
