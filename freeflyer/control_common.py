@@ -6,11 +6,12 @@ forces Q in the v-coordinates of Eq. (10); :func:`allocate` inverts Eq. (14).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ControlError", "OutputSelection", "Reference", "allocate", "saturate", "state_in_model", "wrap_angle"]
+__all__ = ["ControlError", "OutputSelection", "Reference", "TaskSpaceController", "allocate", "saturate",
+           "state_in_model", "wrap_angle"]
 
 
 class ControlError(RuntimeError):
@@ -106,8 +107,20 @@ def saturate(u: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return np.clip(u, -limits, limits), clipped
 
 
-@dataclass
-class Gains:
-    kp: np.ndarray
-    kd: np.ndarray
-    ki: np.ndarray = field(default_factory=lambda: np.zeros(0))
+class TaskSpaceController:
+    """Gains and integral state shared by MB1, TJ and MB2.
+
+    Parameters
+    ----------
+    model : Robot -- the controller's model (may differ from the plant)
+    kp, kd : (n,) positive gains, one per output row
+    ki : (n,) optional integral gains (0 = PD as in the paper)
+    """
+
+    def __init__(self, model, kp, kd, ki=None):
+        self.model = model
+        self.kp = np.asarray(kp, dtype=float)
+        self.kd = np.asarray(kd, dtype=float)
+        self.ki = np.zeros_like(self.kp) if ki is None else np.asarray(ki, dtype=float)
+        self.nb = model.nv - model.layout.n_joints
+        self._integral = np.zeros_like(self.kp)

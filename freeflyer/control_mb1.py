@@ -3,35 +3,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_common import ControlError, OutputSelection, Reference, tracking_errors
+from .control_common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
 
 __all__ = ["MB1Controller"]
 
 _S0_DET_LIMIT = 1e-8  # |det S0| = |cos(beta)| below this: S0(delta) is treated as singular
 
 
-class MB1Controller:
+class MB1Controller(TaskSpaceController):
     """Q_delta = J^T (H_hat u + C_hat) (Eq. 24) with u = Kp e + Kd e_dot + q_hat_ddot_des (Eq. 26).
 
     Written as ``Q_delta = H_delta J^-1 (u - J_dot q_dot) + C_delta``, which is Eq. (24)
     with Eq. (23) substituted; then Q = S^-T Q_delta (Eq. 19 inverted).
 
-    Parameters
-    ----------
-    model : Robot -- the controller's model (may differ from the plant)
-    kp, kd : (n,) positive gains, one per output row
-    ki : (n,) optional integral gains (0 = PD as in the paper)
+    Gains and model as :class:`~freeflyer.control_common.TaskSpaceController`.
     """
 
     name = "mb1"
-
-    def __init__(self, model, kp, kd, ki=None):
-        self.model = model
-        self.kp = np.asarray(kp, dtype=float)
-        self.kd = np.asarray(kd, dtype=float)
-        self.ki = np.zeros_like(self.kp) if ki is None else np.asarray(ki, dtype=float)
-        self.nb = model.nv - model.layout.n_joints
-        self._integral = np.zeros_like(self.kp)
 
     def euler_state(self, q, v):
         m = self.model

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_common import ControlError, OutputSelection, Reference, tracking_errors
+from .control_common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
 from .rotations import np_quat_to_matrix
 
 __all__ = ["MB2Controller", "quaternion_error", "attitude_acceleration_command"]
@@ -41,7 +41,7 @@ def attitude_acceleration_command(quat, omega_B, quat_des, omega_des, omega_dot_
     return u, eps_e, n_e
 
 
-class MB2Controller:
+class MB2Controller(TaskSpaceController):
     """Q = J_v^T (H_hat u + C_hat) (Eq. 33) == H J_v^-1 (u - J_v_dot v) + C.
 
     Linear rows use u = Kp e + Kd e_dot + y_ddot_des (Eq. 35-36); for a spatial robot the
@@ -50,14 +50,6 @@ class MB2Controller:
     """
 
     name = "mb2"
-
-    def __init__(self, model, kp, kd, ki=None):
-        self.model = model
-        self.kp = np.asarray(kp, dtype=float)
-        self.kd = np.asarray(kd, dtype=float)
-        self.ki = np.zeros_like(self.kp) if ki is None else np.asarray(ki, dtype=float)
-        self.nb = model.nv - model.layout.n_joints
-        self._integral = np.zeros_like(self.kp)
 
     def __call__(self, t, q, v, sel: OutputSelection, ref: Reference, dt: float = 0.0):
         m = self.model

@@ -16,7 +16,7 @@ import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 import yaml
 
-__all__ = ["RESULTS_FILE", "DatasetError", "find_runs", "read_run", "load_results", "results_dataset",
+__all__ = ["RESULTS_FILE", "DatasetError", "config_value", "find_runs", "read_run", "load_results", "results_dataset",
            "run_status", "IDENTITY_KEYS"]
 
 RESULTS_FILE = "results.parquet"
@@ -54,7 +54,8 @@ def run_status(run_dir) -> str | None:
     return status.decode() if status else None
 
 
-def _get(cfg: dict, dotted: str):
+def config_value(cfg: dict, dotted: str):
+    """``cfg["a"]["b"]`` for ``"a.b"``; None where the path does not exist."""
     node = cfg
     for part in dotted.split("."):
         if not isinstance(node, dict) or part not in node:
@@ -120,9 +121,9 @@ def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
         cfg = yaml.safe_load(meta["config"]) or {}
         ident = {"run": str(run_dir.relative_to(root)), "status": meta.get("status"), "message": meta.get("message", "")}
         for key in IDENTITY_KEYS:
-            ident[key] = _get(cfg, key)
+            ident[key] = config_value(cfg, key)
         for key, text in _swept_values(run_dir, root).items():
-            value = _get(cfg, key)
+            value = config_value(cfg, key)
             # a config-group override (controller=tj) names an option: keep its name, not its content
             ident[key] = text if value is None or isinstance(value, (dict, list)) else value
         if frame.empty:

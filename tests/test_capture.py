@@ -5,22 +5,16 @@ import sys
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
 from freeflyer.control_common import ControlError
 from freeflyer.control_mb2 import attitude_acceleration_command, quaternion_error
 from freeflyer.maneuver import run_maneuver, validate_settings
 from freeflyer.rotations import np_matrix_to_quat, np_rot_axis
-from pipelines.schema import register
-
-CONF = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "conf")
-register()
+from run_config import CONF, compose_run
 
 
-def _cfg(overrides):
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        return OmegaConf.to_container(compose(config_name="run", overrides=overrides), resolve=True)
+
+_cfg = compose_run
 
 
 @pytest.fixture(scope="module")

@@ -2,21 +2,15 @@
 3-axis and 2-axis attitude control by counter momentum; simulations A1, A2, B, C1, C2."""
 import numpy as np
 import pytest
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
 from freeflyer.free_floating import computed_joint_torques, jstar_fixed_base_gap
 from freeflyer.maneuver import run_maneuver, validate_settings
 from freeflyer.rate_control import JointMotion, run_joint_motion, simulate_dynamic_joint_motion
-from pipelines.schema import register
-
-CONF = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "conf")
-register()
+from run_config import CONF, compose_run
 
 
-def _cfg(overrides):
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        return OmegaConf.to_container(compose(config_name="run", overrides=overrides), resolve=True)
+
+_cfg = compose_run
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import yaml
 
-from ..dataset import RESULTS_FILE, find_runs, load_results
+from ..dataset import config_value, RESULTS_FILE, find_runs, load_results
 from .animation import animate_pm4b
 from .claims import claims as compute_claims
 from .data import NotInDataset, load_extras, monte_carlo_table
@@ -66,15 +66,6 @@ def _jsonable(x):
     return x
 
 
-def _get(cfg, dotted):
-    node = cfg
-    for part in dotted.split("."):
-        if not isinstance(node, dict) or part not in node:
-            return None
-        node = node[part]
-    return node
-
-
 def scan_runs(root: Path) -> list[dict]:
     """Every run directory under ``root`` with its status, message, identity, config and
     provenance from the results file's metadata (``incomplete`` / ``corrupt`` when unreadable)."""
@@ -103,7 +94,7 @@ def scan_runs(root: Path) -> list[dict]:
                              git_commit=meta.get("git_commit"), package_versions=versions,
                              date=_dt.datetime.fromtimestamp(path.stat().st_mtime, _dt.timezone.utc)
                              .isoformat(timespec="seconds"))
-                entry.update({k: _get(cfg, k) for k in _ID_KEYS})
+                entry.update({k: config_value(cfg, k) for k in _ID_KEYS})
         runs.append(entry)
     return runs
 
