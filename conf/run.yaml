@@ -9,6 +9,7 @@ defaults:
   - sim: default
   - scenario: pm_capture   # last: a scenario may select its robot and controller (uy_* -> uy_3dof, rmrc)
   - override hydra/launcher: parallel     # joblib, one worker per core; hydra/launcher=slurm for clusters
+  - override hydra/sweeper: parallel_validation  # the basic sweeper, composing one job up front instead of all
   - override hydra/job_logging: stdout    # no per-run log files: run directories hold only their results
   - _self_
 hydra:

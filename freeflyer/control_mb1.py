@@ -7,6 +7,7 @@ from .control_common import ControlError, OutputSelection, Reference, TaskSpaceC
 
 __all__ = ["MB1Controller"]
 
+_ONE = np.ones((1, 1))  # S0 of a planar robot
 _S0_DET_LIMIT = 1e-8  # |det S0| = |cos(beta)| below this: S0(delta) is treated as singular
 
 
@@ -25,6 +26,8 @@ class MB1Controller(TaskSpaceController):
         m = self.model
         nt, nr = m.layout.n_trans, m.layout.n_rot
         qd = m.configuration_to_euler(q)
+        if m.planar:  # theta0 is its own Euler angle: S0 = 1 (Eq. 15)
+            return qd, v, _ONE
         S0 = m.euler_rate_matrix(qd)
         if abs(np.linalg.det(S0)) < _S0_DET_LIMIT:
             raise ControlError(f"MB1: Euler-angle representation singular (beta = {np.degrees(qd[nt + 1]):.4f} deg), "
@@ -34,6 +37,8 @@ class MB1Controller(TaskSpaceController):
         return qd, qd_dot, S0
 
     def _to_generalized_forces(self, Q_delta, S0):
+        if S0 is _ONE:
+            return Q_delta
         nt, nr = self.model.layout.n_trans, self.model.layout.n_rot
         Q = Q_delta.copy()
         Q[nt:nt + nr] = np.linalg.solve(S0.T, Q_delta[nt:nt + nr])  # Eq. (19)

@@ -1,6 +1,7 @@
 """Results as Parquet: one row per output sample, the run's provenance in the schema metadata."""
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
@@ -17,8 +18,9 @@ __all__ = ["write_results", "read_results", "provenance", "write_json_atomic"]
 _PACKAGES = ("freeflyer", "numpy", "scipy", "casadi", "pandas", "pyarrow", "hydra-core")
 
 
+@functools.lru_cache(maxsize=1)
 def provenance() -> dict[str, str]:
-    """Git commit (if any) and package versions."""
+    """Git commit (if any) and package versions (read once per process)."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
                                 cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"

@@ -78,15 +78,7 @@ class Robot:
         self.description = description
         self.layout = Layout(description.planar, description.n_joints)
         self.nq, self.nv, self.nu = self.layout.nq, self.layout.nv, self.layout.nu
-        self.symbolic = derive_functions(description)
-        compiled = None
-        if backend in ("auto", "compiled"):
-            compiled = codegen.compile_functions(self.symbolic, prefix=f"ff_{_c_ident(description.name)}",
-                                                 key=_geometry_key(description))
-            if compiled is None and backend == "compiled":
-                raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
-        self.backend = "compiled" if compiled else "casadi"
-        self._raw = compiled if compiled else {k: _CasadiCall(f) for k, f in self.symbolic.items()}
+        self.symbolic, self._raw, self.backend = _model_code(description, backend)
         self._bind(mass_parameters(description))
 
     def _bind(self, params: np.ndarray) -> None:
@@ -432,6 +424,34 @@ class _CasadiCall:
         arrs = [np.array(o.full()) for o in outs]
         arrs = [a.ravel() if a.shape[1] == 1 else a for a in arrs]
         return arrs[0] if len(arrs) == 1 else arrs
+
+
+_CODE_CACHE: dict = {}  # geometry key -> derived and compiled functions; see _model_code
+
+
+def _model_code(desc: RobotDescription, backend: str):
+    """(symbolic functions, callables, backend name) for a robot's geometry.
+
+    The derivation depends on the geometry only (masses and inertias are inputs), so robots
+    of one geometry -- every job of a sweep in a worker process -- share it. The cache holds
+    pure functions keyed by content: it never carries results from one job to the next.
+    """
+    key = (_geometry_key(desc), backend)
+    hit = _CODE_CACHE.get(key)
+    if hit is not None:
+        return hit
+    symbolic = derive_functions(desc)
+    compiled = None
+    if backend in ("auto", "compiled"):
+        compiled = codegen.compile_functions(symbolic, prefix=f"ff_{_c_ident(desc.name)}", key=key[0])
+        if compiled is None and backend == "compiled":
+            raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
+    raw = compiled if compiled else {k: _CasadiCall(f) for k, f in symbolic.items()}
+    entry = (symbolic, raw, "compiled" if compiled else "casadi")
+    if len(_CODE_CACHE) > 64:
+        _CODE_CACHE.clear()
+    _CODE_CACHE[key] = entry
+    return entry
 
 
 def _geometry_key(desc: RobotDescription) -> str:

@@ -6,7 +6,8 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Dict, Optional
 
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
@@ -70,3 +71,19 @@ class SweepProgress(Callback):
         filled = int(width * done / total) if total else width
         print(f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {elapsed:.0f} s elapsed, "
               f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
+
+
+@dataclass
+class ParallelValidationSweeperConf:
+    _target_: str = "hydra_plugins.freeflyer_sweeper.ParallelValidationSweeper"
+    max_batch_size: Optional[int] = None
+    params: Optional[Dict[str, str]] = None
+
+
+def register_sweeper() -> None:
+    """``hydra/sweeper=parallel_validation`` (the run pipeline's default)."""
+    from hydra.core.config_store import ConfigStore
+
+    ConfigStore.instance().store(group="hydra/sweeper", name="parallel_validation",
+                                 node=ParallelValidationSweeperConf, provider="freeflyer")
+
