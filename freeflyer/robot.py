@@ -85,6 +85,9 @@ class Robot:
         self.parameters = params
         self._f = {name: (fn.bound(params) if hasattr(fn, "bound") else _BoundCall(fn, params))
                    for name, fn in self._raw.items()}
+        # Hot paths: compiled functions check argument sizes in C, so the Python-side checks
+        # run only when a call is refused (and then produce the clear error).
+        self._checked_in_c = self.backend == "compiled"
 
     def with_mass_properties(self, description: RobotDescription) -> "Robot":
         """The same robot (geometry, compiled code) with the masses and inertias of
@@ -199,13 +202,21 @@ class Robot:
     def _u(self, u):
         return _as_vector(u, self.nu, "u")
 
+    def _hot(self, name, args, checks):
+        if self._checked_in_c:
+            try:
+                return self._f[name](*args)
+            except ValueError:
+                pass  # a wrong shape: fall through to the checks below for the clear message
+        return self._f[name](*(check(a) for check, a in zip(checks, args)))
+
     def mass_matrix(self, q) -> np.ndarray:
         """H, P&M Eq. (9): (nv, nv), symmetric positive definite, depends on theta only."""
-        return self._f["mass_matrix"](self._q(q))
+        return self._hot("mass_matrix", (q,), (self._q,))
 
     def nonlinear_terms(self, q, v) -> np.ndarray:
         """C, P&M Eq. (10): (nv,) velocity terms so that ``H v_dot + C = Q``."""
-        return self._f["nonlinear_terms"](self._q(q), self._v(v))
+        return self._hot("nonlinear_terms", (q, v), (self._q, self._v))
 
     def actuator_jacobian(self, q) -> np.ndarray:
         """J_Q, P&M Eq. (14): (nu, nv), ``Q = J_Q^T u``."""
@@ -213,11 +224,11 @@ class Robot:
 
     def generalized_forces(self, q, u) -> np.ndarray:
         """Q = J_Q^T u, P&M Eq. (14): (nv,)."""
-        return self._f["generalized_forces"](self._q(q), self._u(u))
+        return self._hot("generalized_forces", (q, u), (self._q, self._u))
 
     def forward_dynamics(self, q, v, u) -> np.ndarray:
         """v_dot = H^-1 (Q - C), Eq. (10): (nv,)."""
-        return self._f["forward_dynamics"](self._q(q), self._v(v), self._u(u))
+        return self._hot("forward_dynamics", (q, v, u), (self._q, self._v, self._u))
 
     def configuration_rate(self, q, v) -> np.ndarray:
         """q_dot (nq,): identity for planar robots; quaternion kinematics for spatial."""
