@@ -30,6 +30,7 @@ __all__ = [
     "integrate_rates",
     "jstar_fixed_base_gap",
     "fixed_base_jacobian",
+    "manipulability",
 ]
 
 ATTITUDE_MODES = ("free", "3axis", "2axis")
@@ -63,8 +64,13 @@ def free_floating_velocity(robot, q, theta_dot, omega_I, P0=None) -> np.ndarray:
     return np.concatenate([r_cm_dot, R.T @ omega_I, theta_dot])
 
 
+def manipulability(J: np.ndarray) -> float:
+    """Yoshikawa's measure sqrt(det(J J^T)) (column ``gj_manipulability`` for J*)."""
+    return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+
+
 def _inverse(J: np.ndarray, dls_threshold: float, min_manipulability: float, damping: float, t: float):
-    w = float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+    w = manipulability(J)
     if w < min_manipulability:
         raise FreeFloatingError(f"generalized Jacobian singular at t = {t:.3f} s (manipulability {w:.3e} "
                                 f"< controller.min_manipulability = {min_manipulability:g})")
@@ -145,7 +151,7 @@ def two_axis_rates(robot, q, ee, P_dot_des, P_err, gain, *, L0=None, P0=None, dl
     omega[free_axis] = x[K]
     L_c = np.zeros(3)
     L_c[held] = x[K + 1:]
-    return RateCommand(x[:K], omega, L_c, float(np.sqrt(max(np.linalg.det(J_M[rows] @ J_M[rows].T), 0.0))), False)
+    return RateCommand(x[:K], omega, L_c, manipulability(J_M[rows]), False)
 
 
 def integrate_rates(robot, q0, rates: Callable[[float, np.ndarray], np.ndarray], t_final, t_eval, *,

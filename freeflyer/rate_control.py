@@ -3,12 +3,14 @@ rate-level kinematic model driven by joint-rate profiles or by RMRC along a line
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
 
 from .free_floating import (ATTITUDE_MODES, FreeFloatingError, RateCommand, base_rates_from_joint_rates,
-                            computed_joint_torques, free_floating_velocity, integrate_rates, rmrc_joint_rates,
+                            computed_joint_torques, free_floating_velocity, integrate_rates, manipulability,
+                            rmrc_joint_rates,
                             three_axis_rates, two_axis_rates)
 from .planning import QuinticSegment
 from .rotations import np_matrix_to_euler, np_quat_to_matrix
@@ -23,7 +25,9 @@ class JointMotion:
     waypoints: tuple        # ((K,), ...) at least two
     durations: tuple        # one per segment
 
-    def segments(self):
+    @cached_property
+    def segments(self) -> list:
+        """The quintic segments, built once (the integrator asks for the motion at every stage)."""
         t0, out = 0.0, []
         for a, b, d in zip(self.waypoints[:-1], self.waypoints[1:], self.durations):
             z = np.zeros(len(a))
@@ -33,15 +37,11 @@ class JointMotion:
 
     def evaluate(self, t):
         """(theta, theta_dot, theta_ddot) at time t."""
-        segs = self.segments()
+        segs = self.segments
         for seg in segs:
             if t <= seg.tf:
                 return seg.evaluate(t)
         return segs[-1].evaluate(t)
-
-    @property
-    def total(self) -> float:
-        return float(sum(self.durations))
 
 
 @dataclass(frozen=True)
@@ -109,8 +109,7 @@ def run_joint_motion(robot, motion: JointMotion, q0, t_final, output_dt, *, L0=N
         theta_des = motion.evaluate(t)[0]
         extra = {"sc_att_err": np.nan, f"ee_pos_err_{ee}": np.nan,
                  "joint_err": float(np.abs(theta_des - q[7:]).max()),
-                 "gj_manipulability": float(np.sqrt(max(np.linalg.det(
-                     robot.generalized_jacobian(q, ee)[:3] @ robot.generalized_jacobian(q, ee)[:3].T), 0.0))),
+                 "gj_manipulability": manipulability(robot.generalized_jacobian(q, ee)[:3]),
                  "lc_x": 0.0, "lc_y": 0.0, "lc_z": 0.0}
         pos = robot.end_effector_poses(q)[ee][0]
         extra.update({"ee_x": pos[0], "ee_y": pos[1], "ee_z": pos[2]})

@@ -83,8 +83,7 @@ class Robot:
 
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
-        self._f = {name: (fn.bound(params) if hasattr(fn, "bound") else _BoundCall(fn, params))
-                   for name, fn in self._raw.items()}
+        self._f = {name: fn.bound(params) for name, fn in self._raw.items() if name != "integrate"}
         # Hot paths: compiled functions check argument sizes in C, so the Python-side checks
         # run only when a call is refused (and then produce the clear error).
         self._checked_in_c = self.backend == "compiled"
@@ -409,27 +408,19 @@ class Robot:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, backend={self.backend!r})"
 
 
-class _BoundCall:
-    """A model function with the robot's mass-property vector appended to its inputs."""
-
-    __slots__ = ("fn", "p")
-
-    def __init__(self, fn, p):
-        self.fn = fn
-        self.p = p
-
-    def __call__(self, *args):
-        return self.fn(*args, self.p)
-
-
 class _CasadiCall:
     """Evaluate a CasADi Function with numpy in/out (the no-compiler fallback)."""
 
-    def __init__(self, fn: ca.Function):
+    def __init__(self, fn: ca.Function, bound=()):
         self.fn = fn
+        self._bound = bound
+
+    def bound(self, p: np.ndarray) -> "_CasadiCall":
+        """This function with its last input (the mass properties) fixed to ``p``."""
+        return _CasadiCall(self.fn, (p,))
 
     def __call__(self, *args):
-        outs = self.fn(*args)
+        outs = self.fn(*args, *self._bound)
         if not isinstance(outs, tuple):
             outs = (outs,)
         arrs = [np.array(o.full()) for o in outs]

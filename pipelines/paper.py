@@ -66,12 +66,6 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
     return str(out), info["status"], time.perf_counter() - t0
 
 
-def _write_json(path: Path, payload) -> None:
-    from freeflyer.results import write_json_atomic
-
-    write_json_atomic(path, payload)
-
-
 def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, int]:
     counts: dict[str, int] = {}
     t0 = time.perf_counter()
@@ -94,6 +88,7 @@ def main(cfg: DictConfig) -> None:
     import freeflyer
     from freeflyer.costs import controller_cost_table
     from freeflyer.free_floating import jstar_fixed_base_gap
+    from freeflyer.results import write_json_atomic
     from freeflyer.selfcheck import dynamics_self_check
 
     t_start = time.perf_counter()
@@ -107,7 +102,7 @@ def main(cfg: DictConfig) -> None:
     failed_checks = [f"{n}.{k}" for n, c in checks.items() for k, lim in SELF_CHECK_LIMITS.items() if c[k] > lim]
     for name, check in checks.items():
         print(f"  self-check {name}: " + ", ".join(f"{k} {v:.1e}" for k, v in check.items()))
-    _write_json(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
+    write_json_atomic(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
 
     jobs = [list(o) for o in cfg.runs] + study_runs(REPO / cfg.study, int(cfg.study_seeds))
     counts = run_all(jobs, runs_dir, workers)
@@ -115,10 +110,10 @@ def main(cfg: DictConfig) -> None:
 
     uy = freeflyer.load_robot("uy_3dof")
     scales = [1.0, 10.0, 100.0, 1000.0]
-    _write_json(runs_dir / "jstar_convergence.json",
+    write_json_atomic(runs_dir / "jstar_convergence.json",
                 {"robot": "uy_3dof", "scales": scales,
                  "gaps": jstar_fixed_base_gap(uy, uy.home_configuration(), "hand", scales)})
-    _write_json(runs_dir / "table1.json", {"rows": controller_cost_table(tuple(cfg.table1_arms))})
+    write_json_atomic(runs_dir / "table1.json", {"rows": controller_cost_table(tuple(cfg.table1_arms))})
 
     try:
         from freeflyer.report import render_report

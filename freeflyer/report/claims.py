@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from .data import (PM_PAPER_RUN, PM_T_F, NotInDataset, capture_start, monte_carlo_table, robot_for, select_run,
-                   thrust_magnitude)
+                   table1_costs, thrust_magnitude)
 
 __all__ = ["claims", "CLAIMS", "Claim"]
 
@@ -225,13 +225,7 @@ def _pm2(df, extras):
 
 
 def _pm_table1(df, extras):
-    data = (extras or {}).get("table1")
-    if not data:
-        raise NotInDataset("table1.json is not in this dataset")
-    rows = sorted(data["rows"], key=lambda r: r["N"])
-    N = np.array([r["N"] for r in rows], float)
-    tj = np.array([r["tj_us"] for r in rows], float)
-    mb1 = np.array([r["mb1_us"] for r in rows], float)
+    N, tj, mb1 = table1_costs(extras, "")
     m = {"N": N.tolist(), "ratio_mb1_over_tj": (mb1 / tj).tolist(),
          "table_I_ratio": ((2 * N ** 3 + 7 * N ** 2) / (3 * N ** 2)).tolist()}
     holds = bool(np.all(mb1 > tj))

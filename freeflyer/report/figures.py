@@ -19,7 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .data import (PM_PAPER_RUN, NotInDataset, capture_start, configurations, monte_carlo_table,
-                   robot_for, select_run)
+                   robot_for, select_run, table1_costs)
 from .drawing import draw_snapshots
 from .io import write_bytes_atomic
 
@@ -238,13 +238,7 @@ def fig_pm7_mb1_vs_tj(df, extras=None) -> Figure:
 def fig_pm_table1_cost(df, extras=None) -> Figure:
     """P&M Table I, measured: controller cost per step vs DOF N, with the table's operation
     counts (TJ 3N², MB1 2N³ + 7N²) scaled to the measured cost at the smallest N."""
-    data = (extras or {}).get("table1")
-    if not data:
-        raise NotInDataset("P&M Table I: table1.json is not in this dataset")
-    rows = sorted(data["rows"], key=lambda r: r["N"])
-    N = np.array([r["N"] for r in rows], float)
-    tj = np.array([r["tj_us"] for r in rows], float)
-    mb1 = np.array([r["mb1_us"] for r in rows], float)
+    N, tj, mb1 = table1_costs(extras, "P&M Table I: ")
     fig, (ax,) = new_figure("pm_table1", "P&M Table I (measured) — controller cost per step vs N")
     ax.loglog(N, tj, "o-", color="C0", label="TJ measured")
     ax.loglog(N, mb1, "s-", color="C1", label="MB1 measured")
