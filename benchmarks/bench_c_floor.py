@@ -11,7 +11,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import freeflyer  # noqa: E402
-from freeflyer import codegen  # noqa: E402
+from freeflyer.model import codegen  # noqa: E402
 
 HARNESS = r"""
 #include <stdio.h>

@@ -9,7 +9,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from freeflyer.costs import controller_cost_table  # noqa: E402
+from freeflyer.control.costs import controller_cost_table  # noqa: E402
 
 
 def main():

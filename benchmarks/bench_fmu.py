@@ -9,7 +9,7 @@ directory, then:
   the FMI 2.0 API and times 15000 doSteps of 1 ms -- once with constant inputs (doStep alone),
   once setting the inputs (sinusoids at 30 % of the actuator limits) and reading the state every
   step (what a co-simulation master does);
-* FMPy: ``FMU2Slave.doStep`` alone, and :meth:`freeflyer.fmu_plant.FMUPlant.step` (set inputs,
+* FMPy: ``FMU2Slave.doStep`` alone, and :meth:`freeflyer.scenarios.fmu_plant.FMUPlant.step` (set inputs,
   doStep, read the state), per 1 ms step;
 * a 15 s co-simulation at 1 ms steps through FMPy: the FMUPlant loop with time-varying inputs,
   and ``fmpy.simulate_fmu`` (which also records every output every step);
@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 import freeflyer  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmu.builder import build_fmu, find_compiler  # noqa: E402
-from freeflyer.fmu_plant import FMUPlant  # noqa: E402
+from freeflyer.scenarios.fmu_plant import FMUPlant  # noqa: E402
 
 DT = 1e-3
 T_SIM = 15.0

@@ -2,7 +2,7 @@
 
 The binary is compiled from three pieces, and the same pieces travel in ``sources/``:
 
-* ``model.c`` -- the robot's dynamics, emitted by :func:`freeflyer.codegen.generate_source` from
+* ``model.c`` -- the robot's dynamics, emitted by :func:`freeflyer.model.codegen.generate_source` from
   the one symbolic derivation the Python simulator compiles (functions ``ff_state_derivative``,
   ``ff_body_poses``, ``ff_end_effector_poses``, ``ff_momentum``);
 * ``ff_integrator.c`` -- the Dormand-Prince 5(4) integrator the Python plant calls
@@ -34,8 +34,8 @@ from typing import Any, Mapping
 import casadi as ca
 import fmpy
 
-from freeflyer import codegen
-from freeflyer.robot import Robot, load_robot
+from freeflyer.model import codegen
+from freeflyer.model.robot import Robot, load_robot
 
 from .model_description import (FMU_FUNCTIONS, ModelLayout, build_description_xml, config_header,
                                 model_description_xml, model_variables)
@@ -281,7 +281,7 @@ def build_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], out: str | o
 
 def cached_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], version: Any = 2, *,
                rtol: float = 1e-10, atol: float = 1e-12, cc: str | None = None) -> Path:
-    """The FMU of ``robot`` from the code cache (``freeflyer.codegen.cache_dir()/fmu``),
+    """The FMU of ``robot`` from the code cache (``freeflyer.model.codegen.cache_dir()/fmu``),
     built on first use; keyed by the package digest, so any change of model or wrapper rebuilds."""
     version = parse_version(version)
     compiler = find_compiler(cc)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from freeflyer.dynamics import PARAMS_PER_BODY
+from freeflyer.model.dynamics import PARAMS_PER_BODY
 
 __all__ = ["Variable", "ModelLayout", "model_variables", "model_description_xml", "build_description_xml",
            "config_header", "FMU_FUNCTIONS", "LOG_CATEGORIES"]
@@ -462,7 +462,7 @@ def config_header(lay: ModelLayout, token: str) -> str:
     lines += ["};", "static const char* const ff_name[FF_N_REAL] = {"]
     lines += [f"  {_c_string(v.name)}," for v in reals]
     lines += ["};", "#endif", "", "#endif", ""]
-    # p must be contiguous and in the order of freeflyer.dynamics.mass_parameters
+    # p must be contiguous and in the order of freeflyer.model.dynamics.mass_parameters
     assert o["rtol"] - o["p"] == PARAMS_PER_BODY * lay.n_body
     assert o["v"] - o["q"] == lay.nq and o["r0"] - o["v"] == lay.nv
     return "\n".join(lines)

@@ -86,10 +86,10 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
 @hydra.main(version_base="1.3", config_path="../conf", config_name="paper")
 def main(cfg: DictConfig) -> None:
     import freeflyer
-    from freeflyer.costs import controller_cost_table
-    from freeflyer.free_floating import jstar_fixed_base_gap
-    from freeflyer.results import write_json_atomic
-    from freeflyer.selfcheck import dynamics_self_check
+    from freeflyer.control.costs import controller_cost_table
+    from freeflyer.control.free_floating import jstar_fixed_base_gap
+    from freeflyer.results.writer import write_json_atomic
+    from freeflyer.model.selfcheck import dynamics_self_check
 
     t_start = time.perf_counter()
     out_dir, runs_dir = Path(cfg.out_dir), Path(cfg.runs_dir)

@@ -17,8 +17,8 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from freeflyer.maneuver import run_maneuver
-from freeflyer.results import provenance, write_results
+from freeflyer.scenarios.maneuver import run_maneuver
+from freeflyer.results.writer import provenance, write_results
 from pipelines.schema import register
 from pipelines.sweep import is_complete
 

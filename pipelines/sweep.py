@@ -12,7 +12,7 @@ from typing import Any, Dict, Optional
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from freeflyer.dataset import RESULTS_FILE, run_status
+from freeflyer.results.dataset import RESULTS_FILE, run_status
 
 __all__ = ["SweepProgress", "is_complete", "sweep_size"]
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from freeflyer.urdf import urdf_string
+from freeflyer.model.urdf import urdf_string
 
 __all__ = ["PinocchioReference", "quat_to_matrix", "wrap_angle"]
 

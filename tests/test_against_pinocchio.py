@@ -29,7 +29,7 @@ pin = pytest.importorskip("pinocchio")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import freeflyer  # noqa: E402
-from freeflyer.simulate import simulate  # noqa: E402
+from freeflyer.model.simulate import simulate  # noqa: E402
 from pinocchio_reference import PinocchioReference, quat_to_matrix, wrap_angle  # noqa: E402
 from random_robots import random_robot_dict  # noqa: E402
 

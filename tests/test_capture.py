@@ -6,10 +6,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from freeflyer.control_common import ControlError
-from freeflyer.control_mb2 import attitude_acceleration_command, quaternion_error
-from freeflyer.maneuver import run_maneuver, validate_settings
-from freeflyer.rotations import np_matrix_to_quat, np_rot_axis
+from freeflyer.control.common import ControlError
+from freeflyer.control.mb2 import attitude_acceleration_command, quaternion_error
+from freeflyer.scenarios.maneuver import run_maneuver, validate_settings
+from freeflyer.model.rotations import np_matrix_to_quat, np_rot_axis
 from run_config import CONF, compose_run
 
 

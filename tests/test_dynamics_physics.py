@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import freeflyer
-from freeflyer.rotations import np_euler_to_matrix, np_quat_to_matrix
-from freeflyer.simulate import simulate
+from freeflyer.model.rotations import np_euler_to_matrix, np_quat_to_matrix
+from freeflyer.model.simulate import simulate
 
 
 def _rotation(robot, q):

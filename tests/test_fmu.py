@@ -25,13 +25,13 @@ from omegaconf import OmegaConf
 import freeflyer
 from fmu.builder import FMUBuildError, build_fmu, cached_fmu
 from fmu.model_description import FMU_FUNCTIONS
-from freeflyer import codegen
-from freeflyer.closed_loop import run_closed_loop
-from freeflyer.codegen import IntegrationError
-from freeflyer.fmu_plant import FMUPlant
-from freeflyer.maneuver import CONTROLLERS, build_scenario, controller_gains, run_maneuver
-from freeflyer.rotations import np_quat_to_matrix
-from freeflyer.uncertainty import perturbed_description
+from freeflyer.model import codegen
+from freeflyer.scenarios.closed_loop import run_closed_loop
+from freeflyer.model.codegen import IntegrationError
+from freeflyer.scenarios.fmu_plant import FMUPlant
+from freeflyer.scenarios.maneuver import CONTROLLERS, build_scenario, controller_gains, run_maneuver
+from freeflyer.model.rotations import np_quat_to_matrix
+from freeflyer.model.uncertainty import perturbed_description
 from pipelines.schema import register
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from freeflyer.free_floating import computed_joint_torques, jstar_fixed_base_gap
-from freeflyer.maneuver import run_maneuver, validate_settings
-from freeflyer.rate_control import JointMotion, run_joint_motion, simulate_dynamic_joint_motion
+from freeflyer.control.free_floating import computed_joint_torques, jstar_fixed_base_gap
+from freeflyer.scenarios.maneuver import run_maneuver, validate_settings
+from freeflyer.scenarios.rate_control import JointMotion, run_joint_motion, simulate_dynamic_joint_motion
 from run_config import CONF, compose_run
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import freeflyer
-from freeflyer.rotations import np_quat_to_matrix
+from freeflyer.model.rotations import np_quat_to_matrix
 
 
 def test_J_star_equals_H_block_form(builtin_robot, rng):

@@ -9,7 +9,7 @@ import re
 import numpy as np
 import pytest
 
-from freeflyer.planning import (
+from freeflyer.planning.chase import (
     ParabolicProfile,
     PlanningError,
     QuinticSegment,

@@ -8,7 +8,7 @@ import yaml
 
 import freeflyer
 
-BUILTIN = Path(freeflyer.robot.BUILTIN_ROBOT_DIR)
+BUILTIN = Path(freeflyer.model.robot.BUILTIN_ROBOT_DIR)
 
 
 def _load_builtin(name):

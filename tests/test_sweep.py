@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 import freeflyer
-from freeflyer.dataset import DatasetError, load_results
+from freeflyer.results.dataset import DatasetError, load_results
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -84,7 +84,7 @@ def select_run(df: pd.DataFrame, keys: dict, what: str = "") -> pd.DataFrame:
 
 @lru_cache(maxsize=None)
 def _load_robot(name: str):
-    from ..robot import load_robot
+    from freeflyer.model.robot import load_robot
 
     return load_robot(name)
 

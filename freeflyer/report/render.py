@@ -26,7 +26,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import yaml
 
-from ..dataset import config_value, RESULTS_FILE, find_runs, load_results
+from freeflyer.results.dataset import config_value, RESULTS_FILE, find_runs, load_results
 from .animation import animate_pm4b
 from .claims import claims as compute_claims
 from .data import NotInDataset, load_extras, monte_carlo_table
@@ -300,7 +300,7 @@ def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png",
 
 
 def _report_provenance():
-    from ..results import provenance
+    from freeflyer.results.writer import provenance
 
     prov = provenance()
     try:

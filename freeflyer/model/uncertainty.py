@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .description import RobotDescription
+from freeflyer.model.description import RobotDescription
 
 __all__ = ["perturbed_description"]
 

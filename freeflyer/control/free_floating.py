@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from .rotations import np_quat_to_matrix
+from freeflyer.model.rotations import np_quat_to_matrix
 
 __all__ = [
     "RateCommand",

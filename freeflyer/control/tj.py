@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_common import OutputSelection, Reference, tracking_errors
-from .control_mb1 import MB1Controller
+from freeflyer.control.common import OutputSelection, Reference, tracking_errors
+from freeflyer.control.mb1 import MB1Controller
 
 __all__ = ["TJController"]
 

@@ -1,4 +1,4 @@
-"""Open-loop integration of the plant (the dynamics of :mod:`freeflyer.dynamics`)."""
+"""Open-loop integration of the plant (the dynamics of :mod:`freeflyer.model.dynamics`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass

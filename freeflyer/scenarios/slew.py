@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control_common import OutputSelection, Reference
-from .planning import QuinticSegment
-from .rotations import np_euler_to_matrix, np_matrix_to_quat, np_quat_to_matrix
+from freeflyer.control.common import OutputSelection, Reference
+from freeflyer.planning.chase import QuinticSegment
+from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_quat, np_quat_to_matrix
 
 __all__ = ["SlewSettings", "AttitudeSlewScenario"]
 

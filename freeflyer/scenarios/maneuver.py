@@ -6,17 +6,17 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
-from .attitude_slew import AttitudeSlewScenario, SlewSettings
-from .capture import CaptureScenario, CaptureSettings
-from .closed_loop import run_closed_loop
-from .control_mb1 import MB1Controller
-from .control_mb2 import MB2Controller
-from .control_tj import TJController
-from .free_floating import ATTITUDE_MODES, FreeFloatingError
-from .planning import PlanningError
-from .rate_control import JointMotion, LineTask, RMRCSettings, run_joint_motion, run_line
-from .robot import load_robot
-from .uncertainty import perturbed_description
+from freeflyer.scenarios.slew import AttitudeSlewScenario, SlewSettings
+from freeflyer.scenarios.capture import CaptureScenario, CaptureSettings
+from freeflyer.scenarios.closed_loop import run_closed_loop
+from freeflyer.control.mb1 import MB1Controller
+from freeflyer.control.mb2 import MB2Controller
+from freeflyer.control.tj import TJController
+from freeflyer.control.free_floating import ATTITUDE_MODES, FreeFloatingError
+from freeflyer.planning.chase import PlanningError
+from freeflyer.scenarios.rate_control import JointMotion, LineTask, RMRCSettings, run_joint_motion, run_line
+from freeflyer.model.robot import load_robot
+from freeflyer.model.uncertainty import perturbed_description
 
 __all__ = ["CONTROLLERS", "validate_settings", "run_maneuver"]
 
@@ -172,7 +172,7 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
     if s["plant"] == "fmu":
         if fmu_path is None:
             raise ValueError("sim.plant: fmu needs an FMU (python -m pipelines.run builds it; from Python pass fmu_path=)")
-        from .fmu_plant import FMUPlant
+        from freeflyer.scenarios.fmu_plant import FMUPlant
 
         fmu_plant = FMUPlant(fmu_path, rtol=float(s["rtol"]), atol=1e-11)  # run_closed_loop's default atol
     try:

@@ -1,6 +1,6 @@
 """The free-flyer's equations of motion, derived once, symbolically (CasADi SX).
 
-Everything here is built from :func:`freeflyer.kinematics.body_kinematics`:
+Everything here is built from :func:`freeflyer.model.kinematics.body_kinematics`:
 
 * kinetic energy T = T0 + T1, P&M Eq. (8), giving H (Eq. 9),
 * the quasi-Lagrangian nonlinear terms C (Eq. 10),
@@ -10,7 +10,7 @@ Everything here is built from :func:`freeflyer.kinematics.body_kinematics`:
   generalized Jacobian J* (U&Y Eq. 15-20).
 
 The resulting :class:`casadi.Function` objects are evaluated directly or
-emitted as C (:mod:`freeflyer.codegen`) for fast evaluation and for the FMU;
+emitted as C (:mod:`freeflyer.model.codegen`) for fast evaluation and for the FMU;
 no second copy of the dynamics exists anywhere.
 
 Coordinates
@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .description import RobotDescription
-from .kinematics import body_kinematics
-from .rotations import euler_rate_matrix, euler_to_matrix, euler_to_quat, quat_rate, quat_to_matrix, rot_z
+from freeflyer.model.description import RobotDescription
+from freeflyer.model.kinematics import body_kinematics
+from freeflyer.model.rotations import euler_rate_matrix, euler_to_matrix, euler_to_quat, quat_rate, quat_to_matrix, rot_z
 
 __all__ = ["Layout", "derive_functions", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
 

@@ -6,9 +6,9 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
-from .codegen import IntegrationError
-from .control_common import ControlError, allocate, saturate, state_in_model
-from .planning import PlanningError
+from freeflyer.model.codegen import IntegrationError
+from freeflyer.control.common import ControlError, allocate, saturate, state_in_model
+from freeflyer.planning.chase import PlanningError
 
 __all__ = ["ClosedLoopResult", "run_closed_loop"]
 
@@ -43,7 +43,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
         and ``sample(t, q, v, plant)`` -> dict of extra columns (errors)
     control_dt, output_dt : s; output_dt must be a whole multiple of control_dt
     stepper : optional ``(x, u, dt) -> x_next`` advancing the true plant instead of
-        ``plant.integrate`` (e.g. :meth:`freeflyer.fmu_plant.FMUPlant.step`; its own tolerances
+        ``plant.integrate`` (e.g. :meth:`freeflyer.scenarios.fmu_plant.FMUPlant.step`; its own tolerances
         apply); it raises IntegrationError when it cannot step
     """
     ratio = output_dt / control_dt

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .control_common import OutputSelection, Reference, wrap_angle
-from .planning import PlanningError, QuinticSegment, first_time_in_reach, plan_chase
+from freeflyer.control.common import OutputSelection, Reference, wrap_angle
+from freeflyer.planning.chase import PlanningError, QuinticSegment, first_time_in_reach, plan_chase
 
 __all__ = ["CaptureSettings", "CaptureScenario"]
 

@@ -1,7 +1,7 @@
 """Pieces shared by the task-space controllers (P&M §III).
 
 A controller sees the state through its *own* model of the robot (which may
-differ from the plant, see :mod:`freeflyer.uncertainty`) and returns generalized
+differ from the plant, see :mod:`freeflyer.model.uncertainty`) and returns generalized
 forces Q in the v-coordinates of Eq. (10); :func:`allocate` inverts Eq. (14).
 """
 from __future__ import annotations

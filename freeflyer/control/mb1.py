@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
+from freeflyer.control.common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
 
 __all__ = ["MB1Controller"]
 
@@ -17,7 +17,7 @@ class MB1Controller(TaskSpaceController):
     Written as ``Q_delta = H_delta J^-1 (u - J_dot q_dot) + C_delta``, which is Eq. (24)
     with Eq. (23) substituted; then Q = S^-T Q_delta (Eq. 19 inverted).
 
-    Gains and model as :class:`~freeflyer.control_common.TaskSpaceController`.
+    Gains and model as :class:`~freeflyer.control.common.TaskSpaceController`.
     """
 
     name = "mb1"

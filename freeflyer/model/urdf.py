@@ -2,7 +2,7 @@
 
 Link frames are this model's (spacecraft frame at its CM, link i frame at joint i),
 so an independent engine loading the file with a floating base sees exactly the
-robot that :mod:`freeflyer.dynamics` derives.
+robot that :mod:`freeflyer.model.dynamics` derives.
 """
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .description import RobotDescription
-from .rotations import np_euler_to_matrix, np_matrix_to_euler, np_rot_axis
+from freeflyer.model.description import RobotDescription
+from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_rot_axis
 
 __all__ = ["urdf_string", "write_urdf"]
 

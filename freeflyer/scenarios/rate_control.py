@@ -8,12 +8,12 @@ from functools import cached_property
 import numpy as np
 import pandas as pd
 
-from .free_floating import (ATTITUDE_MODES, FreeFloatingError, RateCommand, base_rates_from_joint_rates,
+from freeflyer.control.free_floating import (ATTITUDE_MODES, FreeFloatingError, RateCommand, base_rates_from_joint_rates,
                             computed_joint_torques, free_floating_velocity, integrate_rates, manipulability,
                             rmrc_joint_rates,
                             three_axis_rates, two_axis_rates)
-from .planning import QuinticSegment
-from .rotations import np_matrix_to_euler, np_quat_to_matrix
+from freeflyer.planning.chase import QuinticSegment
+from freeflyer.model.rotations import np_matrix_to_euler, np_quat_to_matrix
 
 __all__ = ["JointMotion", "LineTask", "RMRCSettings", "run_joint_motion", "run_line", "simulate_dynamic_joint_motion"]
 

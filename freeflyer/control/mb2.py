@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
-from .rotations import np_quat_to_matrix
+from freeflyer.control.common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
+from freeflyer.model.rotations import np_quat_to_matrix
 
 __all__ = ["MB2Controller", "quaternion_error", "attitude_acceleration_command"]
 

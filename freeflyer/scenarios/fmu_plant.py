@@ -1,4 +1,4 @@
-"""The plant as an FMU, stepped through FMPy: a stepper for :func:`freeflyer.closed_loop.run_closed_loop`.
+"""The plant as an FMU, stepped through FMPy: a stepper for :func:`freeflyer.scenarios.closed_loop.run_closed_loop`.
 
 >>> plant_fmu = FMUPlant("pm_planar_3arm.fmu", rtol=1e-10, atol=1e-11)      # doctest: +SKIP
 >>> result = run_closed_loop(robot, controller, scenario, ..., stepper=plant_fmu.step)  # doctest: +SKIP
@@ -23,7 +23,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
-from .codegen import IntegrationError
+from freeflyer.model.codegen import IntegrationError
 
 __all__ = ["FMUPlant", "FMUError"]
 
@@ -219,7 +219,7 @@ class FMUPlant:
     def step(self, x, u, dt: float) -> np.ndarray:
         """Hold ``u`` for ``dt`` seconds from state ``x``; returns the next state (new array).
 
-        Raises :class:`~freeflyer.codegen.IntegrationError` when doStep fails (non-finite
+        Raises :class:`~freeflyer.model.codegen.IntegrationError` when doStep fails (non-finite
         input, step size <= 0, integrator failure), with the FMU's logged message.
         """
         if self._mode != "stepping" or (x is not self._x_last and not np.array_equal(x, self._x_last)):

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .simulate import simulate
+from freeflyer.model.simulate import simulate
 
 __all__ = ["dynamics_self_check"]
 

@@ -14,13 +14,13 @@ import casadi as ca
 import numpy as np
 
 from . import codegen
-from .description import RobotDescription, load_description, parse_robot
-from .dynamics import Layout, derive_functions, mass_parameters
-from .rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
+from freeflyer.model.description import RobotDescription, load_description, parse_robot
+from freeflyer.model.dynamics import Layout, derive_functions, mass_parameters
+from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
 
 __all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
 
-BUILTIN_ROBOT_DIR = Path(__file__).resolve().parent / "robots"
+BUILTIN_ROBOT_DIR = Path(__file__).resolve().parents[1] / "robots"
 
 
 def builtin_robot_names() -> list[str]:
@@ -67,7 +67,7 @@ def _as_vector(x, n: int, what: str) -> np.ndarray:
 class Robot:
     """A free-flyer with n appendages; dynamics from one symbolic derivation.
 
-    Coordinates (see :mod:`freeflyer.dynamics`): planar ``q = (x_cm, y_cm, theta0, theta)``
+    Coordinates (see :mod:`freeflyer.model.dynamics`): planar ``q = (x_cm, y_cm, theta0, theta)``
     with ``v = q_dot``; spatial ``q = (r_cm_I, quat0 (x, y, z, w), theta)`` and
     ``v = (r_cm_dot_I, omega0_B, theta_dot)``.  Actuators ``u = (f_B, n_B, tau)``.
     """
@@ -251,7 +251,7 @@ class Robot:
         sol = solve_ivp(lambda _t, xx: self.state_derivative(xx, u), (0.0, dt), x, method="RK45",
                         rtol=rtol, atol=atol)
         if not sol.success:
-            from .codegen import IntegrationError
+            from freeflyer.model.codegen import IntegrationError
 
             raise IntegrationError(f"plant integrator: {sol.message}")
         return sol.y[:, -1], 0.0
@@ -392,7 +392,7 @@ class Robot:
 
     # ---------------------------------------------------------------- exports
     def export_urdf(self, path) -> Path:
-        from .urdf import write_urdf
+        from freeflyer.model.urdf import write_urdf
 
         return write_urdf(self.description, path)
 

@@ -6,10 +6,10 @@ import time
 
 import numpy as np
 
-from .control_common import OutputSelection, Reference
-from .control_mb1 import MB1Controller
-from .control_tj import TJController
-from .robot import load_robot
+from freeflyer.control.common import OutputSelection, Reference
+from freeflyer.control.mb1 import MB1Controller
+from freeflyer.control.tj import TJController
+from freeflyer.model.robot import load_robot
 
 __all__ = ["planar_robot_with_arms", "controller_cost_table", "table1_operations"]
 

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .description import RobotDescription
-from .rotations import rot_axis, rot_x, rot_z, rot_y
+from freeflyer.model.description import RobotDescription
+from freeflyer.model.rotations import rot_axis, rot_x, rot_z, rot_y
 
 __all__ = [
     "outboard_mass_ratios",

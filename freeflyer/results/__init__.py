@@ -1,0 +1,1 @@
+"""The results dataset: per-run Parquet records written atomically and read back."""
