@@ -13,7 +13,7 @@ from hydra import compose, initialize_config_dir  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
 from freeflyer.scenarios.maneuver import run_maneuver  # noqa: E402
-from pipelines.schema import register  # noqa: E402
+from freeflyer.pipelines.schema import register  # noqa: E402
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 

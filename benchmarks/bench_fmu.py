@@ -35,7 +35,7 @@ sys.path.insert(0, str(ROOT))
 
 import freeflyer  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
-from fmu.builder import build_fmu, find_compiler  # noqa: E402
+from freeflyer.fmu.builder import build_fmu, find_compiler  # noqa: E402
 from freeflyer.scenarios.fmu_plant import FMUPlant  # noqa: E402
 
 DT = 1e-3

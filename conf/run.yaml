@@ -20,7 +20,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}  # Hive-style: controller=tj/uncertainty.level=0.1/...
   callbacks:
     progress:
-      _target_: pipelines.sweep.SweepProgress
+      _target_: freeflyer.pipelines.sweep.SweepProgress
   job:
     chdir: false
     config:

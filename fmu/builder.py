@@ -10,7 +10,7 @@ The binary is compiled from three pieces, and the same pieces travel in ``source
 * the FMI wrapper in ``fmu/csrc`` (``ff_fmu.c`` core, ``fmi2_functions.c`` / ``fmi3_functions.c``)
   plus the generated variable layout ``ff_model_config.h``.
 
->>> from fmu.builder import build_fmu
+>>> from freeflyer.fmu.builder import build_fmu
 >>> build_fmu("pm_planar_3arm", "pm_planar_3arm.fmu", version=2)   # doctest: +SKIP
 
 No Python at run time: the shared library links libc and libm only.

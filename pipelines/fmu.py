@@ -13,7 +13,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from fmu.builder import FMUBuildError, build_fmu, model_identifier, parse_version, resolve_robot
+from freeflyer.fmu.builder import FMUBuildError, build_fmu, model_identifier, parse_version, resolve_robot
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 

@@ -54,8 +54,8 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
     """One run in a worker process (compose, run, write); returns (dir, status, seconds)."""
     from hydra import compose, initialize_config_dir
 
-    from pipelines.run import run_job
-    from pipelines.schema import register
+    from freeflyer.pipelines.run import run_job
+    from freeflyer.pipelines.schema import register
 
     register()
     t0 = time.perf_counter()

@@ -19,8 +19,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.scenarios.maneuver import run_maneuver
 from freeflyer.results.writer import provenance, write_results
-from pipelines.schema import register
-from pipelines.sweep import is_complete
+from freeflyer.pipelines.schema import register
+from freeflyer.pipelines.sweep import is_complete
 
 register()
 
@@ -38,7 +38,7 @@ def execute(cfg: DictConfig, out_dir: Path) -> dict:
     plain = OmegaConf.to_container(cfg, resolve=True)
     fmu_path = None
     if cfg.sim.plant == "fmu":  # the plant FMU (built once from the true robot, cached)
-        from fmu.builder import cached_fmu
+        from freeflyer.fmu.builder import cached_fmu
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)

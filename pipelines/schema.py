@@ -95,7 +95,7 @@ class RunConf:
 
 
 def register() -> None:
-    from pipelines.sweep import register_sweeper
+    from freeflyer.pipelines.sweep import register_sweeper
 
     ConfigStore.instance().store(name="run_schema", node=RunConf)
     register_sweeper()

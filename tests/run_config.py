@@ -4,7 +4,7 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from pipelines.schema import register
+from freeflyer.pipelines.schema import register
 
 REPO = Path(__file__).resolve().parents[1]
 CONF = str(REPO / "conf")

@@ -23,8 +23,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import freeflyer
-from fmu.builder import FMUBuildError, build_fmu, cached_fmu
-from fmu.model_description import FMU_FUNCTIONS
+from freeflyer.fmu.builder import FMUBuildError, build_fmu, cached_fmu
+from freeflyer.fmu.model_description import FMU_FUNCTIONS
 from freeflyer.model import codegen
 from freeflyer.scenarios.closed_loop import run_closed_loop
 from freeflyer.model.codegen import IntegrationError
@@ -32,7 +32,7 @@ from freeflyer.scenarios.fmu_plant import FMUPlant
 from freeflyer.scenarios.maneuver import CONTROLLERS, build_scenario, controller_gains, run_maneuver
 from freeflyer.model.rotations import np_quat_to_matrix
 from freeflyer.model.uncertainty import perturbed_description
-from pipelines.schema import register
+from freeflyer.pipelines.schema import register
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = str(ROOT / "conf")
@@ -628,7 +628,7 @@ def test_cli_builds_an_fmu(tmp_path):
 
 
 def test_pipeline_default_output_is_the_run_directory(tmp_path):
-    from pipelines.fmu import execute
+    from freeflyer.pipelines.fmu import execute
 
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfg = compose(config_name="fmu", overrides=["fmu.version=3"])

@@ -18,7 +18,7 @@ import freeflyer
 from freeflyer import report
 from freeflyer.report import NotInDataset, claims, render_report
 from pipelines import run as run_pipeline
-from pipelines.schema import register
+from freeflyer.pipelines.schema import register
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = str(ROOT / "conf")
