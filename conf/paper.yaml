@@ -4,7 +4,7 @@
 out_dir: reports/paper
 runs_dir: reports/paper/runs
 workers: null                 # processes; null = one per core
-study: conf/experiment/uncertainty_study.yaml   # its hydra.sweeper.params define the Monte-Carlo sweep
+study: uncertainty_study      # conf/experiment/<name>.yaml or a YAML path: its hydra.sweeper.params define the Monte-Carlo sweep
 study_seeds: 10               # seeds per (controller, level) in the main job (the CLI study uses 20)
 table1_arms: [1, 2, 3, 4, 5]  # planar robots with 1..5 two-link arms: N = 5..13 DOF
 robots: [pm_planar_3arm, uy_3dof]   # dynamics self-check
@@ -29,7 +29,8 @@ runs:
   - [scenario=uy_capture_2axis]
 hydra:
   run:
-    dir: outputs/paper/${now:%Y-%m-%d_%H-%M-%S}
+    dir: .            # the current folder: outputs are where the command says (no Hydra run folder)
+  output_subdir: null  # no .hydra/ copy of the config written beside them
   job:
     chdir: false
 defaults:

@@ -10,6 +10,7 @@ out: ???
 gif_frames: 48        # frames of the animated P&M Fig. 4(b)
 hydra:
   run:
-    dir: outputs/report/${now:%Y-%m-%d_%H-%M-%S}
+    dir: .            # the current folder: outputs are where the command says (no Hydra run folder)
+  output_subdir: null  # no .hydra/ copy of the config written beside them
   job:
     chdir: false

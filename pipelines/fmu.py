@@ -14,8 +14,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.fmu.builder import FMUBuildError, build_fmu, model_identifier, parse_version, resolve_robot
-
-CONF = Path(__file__).resolve().parents[1] / "conf"
+from freeflyer.pipelines import CONF_DIR
 
 
 def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
@@ -31,20 +30,7 @@ def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
     return build_fmu(robot, out, version, rtol=cfg.fmu.rtol, atol=cfg.fmu.atol, cc=cfg.fmu.cc)
 
 
-def check_robot_override(argv: list[str]) -> str | None:
-    """The one-line error for ``robot=<name>`` naming no conf/robot file (Hydra would print
-    a multi-line "Could not find" report), else None."""
-    options = sorted(p.stem for p in (CONF / "robot").glob("*.yaml"))
-    for arg in argv:
-        if arg.startswith("robot="):
-            for name in arg.split("=", 1)[1].split(","):  # a multirun sweep lists several
-                if name not in options:
-                    return (f"robot: unknown robot {name!r} (conf/robot has {', '.join(options)}); "
-                            f"pick one or add conf/robot/{name}.yaml")
-    return None
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="fmu")
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="fmu")
 def main(cfg: DictConfig) -> None:
     try:
         path = execute(cfg, Path(HydraConfig.get().runtime.output_dir))
@@ -54,9 +40,7 @@ def main(cfg: DictConfig) -> None:
     print(f"FMI {parse_version(cfg.fmu.version)}.0 co-simulation FMU of {cfg.robot.name}: {path}")
 
 
-if __name__ == "__main__":
-    problem = check_robot_override(sys.argv[1:])
-    if problem:
-        print(f"error: {problem}", file=sys.stderr)
-        sys.exit(2)
-    main()
+if __name__ == "__main__":  # python -m pipelines.fmu: the same checks as `freeflyer fmu`
+    from freeflyer.cli import main as cli_main
+
+    cli_main(["fmu", *sys.argv[1:]])

@@ -7,6 +7,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
@@ -14,8 +15,8 @@ from pathlib import Path
 import hydra
 import yaml
 from omegaconf import DictConfig
+from freeflyer.pipelines import CONF_DIR
 
-REPO = Path(__file__).resolve().parents[1]
 SELF_CHECK_LIMITS = {  # what "passes" means, with the reason
     "H_asymmetry": 1e-12,       # round-off of a sum of J^T m J terms
     "eom_residual": 1e-10,      # Cholesky solve of an 8-9 DOF system
@@ -59,11 +60,58 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
 
     register()
     t0 = time.perf_counter()
-    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = compose(config_name="run", overrides=overrides)
     out = Path(runs_dir) / run_dir_name(overrides)
     info = run_job(cfg, out, sweeping=True)
     return str(out), info["status"], time.perf_counter() - t0
+
+
+def resolve_study(study: str) -> Path:
+    """The study file: a name in ``conf/experiment`` (the installed config tree) or a YAML path
+    (relative to the current folder)."""
+    named = Path(CONF_DIR) / "experiment" / f"{study}.yaml"
+    path = named if named.is_file() else Path(study).expanduser()
+    if not path.is_file():
+        options = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
+        raise ValueError(f"study={study}: no such study file (give a YAML path or one of {', '.join(options)})")
+    try:
+        params = yaml.safe_load(path.read_text())["hydra"]["sweeper"]["params"]
+    except (yaml.YAMLError, TypeError, KeyError) as exc:
+        raise ValueError(f"study={study}: {path} has no hydra.sweeper.params mapping ({type(exc).__name__})") from None
+    if not isinstance(params, dict) or not params:
+        raise ValueError(f"study={study}: {path} has no hydra.sweeper.params mapping")
+    return path
+
+
+def check_settings(cfg: DictConfig) -> Path:
+    """One-line ValueError naming the key for a bad main-job setting; returns the study file.
+    Runs before anything is written or compiled."""
+    from freeflyer.model.robot import builtin_robot_names
+
+    known = builtin_robot_names()
+    robots = cfg.robots
+    if not isinstance(robots, Sequence) or isinstance(robots, str) or not len(robots):
+        raise ValueError(f"robots: a list of robot names ({', '.join(known)}) or robot YAML files")
+    for name in robots:
+        if not (name in known or (str(name).endswith((".yaml", ".yml")) and Path(str(name)).is_file())):
+            raise ValueError(f"robots: unknown robot {name!r} (built-ins: {', '.join(known)}; or a robot YAML file)")
+    for key, least in (("workers", 1), ("study_seeds", 0), ("seed", 0)):
+        value = cfg[key]
+        if key == "workers" and value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ValueError(f"{key}: must be an integer >= {least}{' or null (one per core)' if key == 'workers' else ''} "
+                             f"(got {value!r})")
+    arms = cfg.table1_arms
+    if not isinstance(arms, Sequence) or isinstance(arms, str) or not len(arms) or \
+            not all(isinstance(a, int) and not isinstance(a, bool) and a >= 1 for a in arms):
+        raise ValueError(f"table1_arms: a list of arm counts >= 1 (got {arms!r})")
+    for key in ("out_dir", "runs_dir"):
+        blocker = next((p for p in [Path(str(cfg[key])), *Path(str(cfg[key])).parents] if p.exists()), None)
+        if blocker is not None and not blocker.is_dir():
+            raise ValueError(f"{key}={cfg[key]}: {blocker} is a file, not a folder")
+    return resolve_study(str(cfg.study))
 
 
 def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, int]:
@@ -83,7 +131,7 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
     return counts
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="paper")
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="paper")
 def main(cfg: DictConfig) -> None:
     import freeflyer
     from freeflyer.control.costs import controller_cost_table
@@ -92,6 +140,11 @@ def main(cfg: DictConfig) -> None:
     from freeflyer.model.selfcheck import dynamics_self_check
 
     t_start = time.perf_counter()
+    try:
+        study_file = check_settings(cfg)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
     out_dir, runs_dir = Path(cfg.out_dir), Path(cfg.runs_dir)
     runs_dir.mkdir(parents=True, exist_ok=True)
     workers = cfg.workers or os.cpu_count() or 1
@@ -104,7 +157,7 @@ def main(cfg: DictConfig) -> None:
         print(f"  self-check {name}: " + ", ".join(f"{k} {v:.1e}" for k, v in check.items()))
     write_json_atomic(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
 
-    jobs = [list(o) for o in cfg.runs] + study_runs(REPO / cfg.study, int(cfg.study_seeds))
+    jobs = [list(o) for o in cfg.runs] + study_runs(study_file, int(cfg.study_seeds))
     counts = run_all(jobs, runs_dir, workers)
     print(f"runs: {sum(counts.values())} ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
 
@@ -127,5 +180,7 @@ def main(cfg: DictConfig) -> None:
         raise SystemExit(f"dynamics self-check failed: {', '.join(failed_checks)}")
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # python -m pipelines.paper: the same checks as `freeflyer paper`
+    from freeflyer.cli import main as cli_main
+
+    cli_main(["paper", *sys.argv[1:]])

@@ -1,9 +1,9 @@
-"""``python -m pipelines.report results=DIR out=OUTDIR``: the generated paper report.
+"""``freeflyer report results=DIR out=OUTDIR`` (or ``python -m pipelines.report ...``): the generated paper report.
 
 Reads every run under DIR (``freeflyer.load_results``) and the extra JSON files beside them,
 and writes OUTDIR/index.html, OUTDIR/report.md, OUTDIR/claims.json and OUTDIR/figures/
-(:func:`freeflyer.report.render_report`). A results directory that does not exist is a
-one-line error.
+(:func:`freeflyer.report.render_report`). A results directory that does not exist, an ``out``
+under a file or a bad ``gif_frames`` is a one-line error (exit status 2).
 """
 from __future__ import annotations
 
@@ -14,27 +14,41 @@ import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.report import render_report
+from freeflyer.pipelines import CONF_DIR
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="report")
-def main(cfg: DictConfig) -> None:
+def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
+    """(results, out, gif_frames) or a one-line ValueError naming the key; nothing is written."""
     for key in ("results", "out"):
-        if OmegaConf.is_missing(cfg, key):
-            print(f"error: {key}: required (python -m pipelines.report results=DIR out=OUTDIR)", file=sys.stderr)
-            sys.exit(2)
-    results = Path(str(cfg.results))
+        if OmegaConf.is_missing(cfg, key) or cfg[key] is None:
+            raise ValueError(f"{key}: required (freeflyer report results=DIR out=OUTDIR)")
+    results, out = Path(str(cfg.results)).expanduser(), Path(str(cfg.out)).expanduser()
     if not results.is_dir():
-        print(f"error: results={results}: not a results directory", file=sys.stderr)
+        raise ValueError(f"results={results}: not a results directory")
+    blocker = next((p for p in [out, *out.parents] if p.exists()), None)
+    if blocker is not None and not blocker.is_dir():
+        raise ValueError(f"out={out}: {blocker} is a file; give a folder for the report")
+    frames = cfg.gif_frames
+    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
+        raise ValueError(f"gif_frames: an integer >= 2 (got {frames!r})")
+    return results, out, frames
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")
+def main(cfg: DictConfig) -> None:
+    try:
+        results, out, frames = check_settings(cfg)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    if int(cfg.gif_frames) < 2:
-        print(f"error: gif_frames: must be >= 2 (got {cfg.gif_frames})", file=sys.stderr)
-        sys.exit(2)
-    res = render_report(results, Path(str(cfg.out)), gif_frames=int(cfg.gif_frames))
+    res = render_report(results, out, gif_frames=frames)
     held = sum(1 for c in res.claims if c["holds"])
     judged = sum(1 for c in res.claims if c["holds"] is not None)
     print(f"report: {res.index} ({len(res.figures)} figures, {len(res.missing)} not in this dataset; "
           f"{held}/{judged} judged claims hold)")
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # python -m pipelines.report: the same checks as `freeflyer report`
+    from freeflyer.cli import main as cli_main
+
+    cli_main(["report", *sys.argv[1:]])

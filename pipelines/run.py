@@ -7,6 +7,7 @@ status and message and the sweep goes on; re-running the same sweep skips comple
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 import traceback
 from pathlib import Path
@@ -21,6 +22,7 @@ from freeflyer.scenarios.maneuver import run_maneuver
 from freeflyer.results.writer import provenance, write_results
 from freeflyer.pipelines.schema import register
 from freeflyer.pipelines.sweep import is_complete
+from freeflyer.pipelines import CONF_DIR
 
 register()
 
@@ -71,7 +73,20 @@ def run_job(cfg: DictConfig, out_dir: Path, *, sweeping: bool) -> dict:
         return {"status": "failed", "message": str(exc)}
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="run")
+def _discard_run_dir(out_dir: Path, output_subdir: str | None) -> None:
+    """A refused run leaves nothing: remove what Hydra wrote before the task (its config copy)
+    and the run folder if that leaves it empty."""
+    if (out_dir / "results.parquet").exists():
+        return
+    if output_subdir:
+        shutil.rmtree(out_dir / output_subdir, ignore_errors=True)
+    try:
+        out_dir.rmdir()
+    except OSError:  # not empty (or gone): leave it
+        pass
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="run")
 def main(cfg: DictConfig) -> None:
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
@@ -80,10 +95,13 @@ def main(cfg: DictConfig) -> None:
         info = run_job(cfg, out_dir, sweeping=sweeping)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        _discard_run_dir(out_dir, hc.output_subdir)
         sys.exit(2)
     if not sweeping:
         print(f"{info['status']}: {out_dir / 'results.parquet'} {info['message']}".rstrip())
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # python -m pipelines.run: the same command-line checks as `freeflyer run`
+    from freeflyer.cli import main as cli_main
+
+    cli_main(["run", *sys.argv[1:]])

@@ -100,8 +100,9 @@ def test_run_pipeline_writes_parquet(tmp_path):
 def test_run_pipeline_rejects_unknown_controller(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pipelines.run", "controller=nope", f"hydra.run.dir={tmp_path}"],
                           capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
-    assert proc.returncode != 0
-    assert "Available options in 'controller'" in proc.stderr and "mb1" in proc.stderr
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "error: controller: unknown controller 'nope'" in proc.stderr and "mb1" in proc.stderr
+    assert not any(tmp_path.iterdir())  # refused before Hydra wrote anything
 
 
 @pytest.mark.parametrize("controller", ["mb1", "mb2"])
@@ -133,8 +134,9 @@ def test_target_change_triggers_replan_and_capture_still_meets_target():
 def test_run_pipeline_rejects_unknown_scenario(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=nope", f"hydra.run.dir={tmp_path}"],
                           capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
-    assert proc.returncode != 0
-    assert "Available options in 'scenario'" in proc.stderr and "pm_capture" in proc.stderr
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "error: scenario: unknown scenario 'nope'" in proc.stderr and "pm_capture" in proc.stderr
+    assert not any(tmp_path.iterdir())  # refused before Hydra wrote anything
 
 
 def test_run_pipeline_rejects_typo_and_wrong_type(tmp_path):
