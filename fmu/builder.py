@@ -52,6 +52,12 @@ _FMI_HEADER_DIR = Path(fmpy.__file__).resolve().parent / "c-code"  # the standar
 # The Python plant's optimisation flags (so both compile the model alike), C99, and only the FMI
 # functions exported.
 CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden"]
+# model.c's functions (ff_state_derivative, ...) are internal: hidden in the source itself, so a
+# rebuild from sources/ without -fvisibility=hidden exports only the fmi* API (see ff_fmu.h).
+# The C library's declarations come first: they must keep their default visibility.
+_HIDDEN = ("/* freeflyer: internal to the FMU (only fmi2* / fmi3* are exported) */\n"
+           "#include <math.h>\n#include <stdlib.h>\n#include <string.h>\n"
+           "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n")
 _ZIP_DATE = (2000, 1, 1, 0, 0, 0)  # fixed timestamps: the same inputs give the same .fmu
 
 
@@ -208,7 +214,7 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
     layout = model_variables(robot, ident, rtol=float(rtol), atol=float(atol))
     model_c = codegen.generate_source({k: robot.symbolic[k] for k in FMU_FUNCTIONS}, prefix=ident)
     sources: dict[str, str | bytes] = {
-        "model.c": model_c,
+        "model.c": _HIDDEN + model_c,
         "ff_integrator.c": codegen.integrator_source(),
         "ff_fmu.h": (CSRC / "ff_fmu.h").read_text(),
         "ff_fmu.c": (CSRC / "ff_fmu.c").read_text(),
@@ -232,8 +238,8 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
                    f"from its symbolic model, Dormand-Prince 5(4) integration inside doStep")
     tool = f"freeflyer {_tool_version()} (CasADi {ca.__version__})"
     files = {"modelDescription.xml": model_description_xml(layout, version, token, units, description, tool)}
-    if version == 3:
-        files["sources/buildDescription.xml"] = build_description_xml(ident, units)
+    # FMI 3.0's build description, also in FMI 2 FMUs (FMI 2.0.4 allows it): it declares libm.
+    files["sources/buildDescription.xml"] = build_description_xml(ident, units)
     for name, data in sources.items():
         files[f"sources/{name}"] = data if isinstance(data, bytes) else data.encode()
     return FMUPackage(layout, version, token, files, units, digest)

@@ -224,17 +224,20 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
     for b, body in enumerate(bodies):
         k = PARAMS_PER_BODY * b
         kind = "fixed" if used[k] else "constant"
-        add(kind, f"m_{body}", f"mass of {body}", "kg", float(params[k]), minimum=0.0)
+        # no min: the FMU needs m > 0 and min="0.0" would declare 0 valid (checked at
+        # exitInitializationMode, one logged error naming the variable)
+        add(kind, f"m_{body}", f"mass of {body} (> 0)", "kg", float(params[k]))
         for i, iname in enumerate(_INERTIA_NAMES):
             kind = "fixed" if used[k + 1 + i] else "constant"
             note = "" if kind == "fixed" else " (the model does not depend on it)"
+            moment = iname in ("Ixx", "Iyy", "Izz")  # the FMU accepts moments >= 0, products of any sign
             add(kind, f"{iname}_{body}", f"inertia {iname} of {body} about its CM, body frame{note}", "kg.m2",
-                float(params[k + 1 + i]))
+                float(params[k + 1 + i]), minimum=0.0 if moment else None)
     offsets["rtol"] = len(variables)
-    add("tunable", "rtol", "relative tolerance of the Dormand-Prince 5(4) integrator inside doStep", None,
-        float(rtol), minimum=0.0)
+    add("tunable", "rtol", "relative tolerance of the Dormand-Prince 5(4) integrator inside doStep (> 0); "
+        "an importer's experiment tolerance replaces it at exitInitializationMode", None, float(rtol))
     offsets["atol"] = len(variables)
-    add("tunable", "atol", "absolute tolerance of the integrator (state units)", None, float(atol), minimum=0.0)
+    add("tunable", "atol", "absolute tolerance of the integrator (state units, > 0)", None, float(atol))
     offsets["h_max"] = len(variables)
     add("tunable", "h_max", "largest internal step (0: the communication step; the integrator adapts below it)",
         "s", 0.0, minimum=0.0)

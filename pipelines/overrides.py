@@ -23,6 +23,17 @@ def _group_choices(conf_dir: Path, group: str) -> list[str] | None:
     return sorted(p.stem for p in folder.glob("*.yaml"))
 
 
+def _is_empty(path: Path) -> bool:
+    """A YAML file with nothing in it (Hydra would compose it to an empty node and the app
+    fail on its first key); invalid YAML is left to Hydra's own one-line report."""
+    import yaml
+
+    try:
+        return yaml.safe_load(path.read_text()) in (None, {})
+    except (OSError, yaml.YAMLError):
+        return False
+
+
 def _file_ancestor(path: Path) -> Path | None:
     """The first existing ancestor (or the path itself) that is not a directory."""
     for p in [path, *path.parents]:
@@ -62,4 +73,6 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
             if name not in options:
                 return (f"{key}: unknown {key} {name!r} (conf/{key} has {', '.join(options)}); "
                         f"pick one or add conf/{key}/{name}.yaml")
+            if _is_empty(conf_dir / key / f"{name}.yaml"):
+                return f"{key}={name}: conf/{key}/{name}.yaml is empty (a {key} config is a mapping of its keys)"
     return None

@@ -57,7 +57,9 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
 
     from freeflyer.pipelines.run import run_job
     from freeflyer.pipelines.schema import register
+    from freeflyer.pipelines.watchdog import watch_parent
 
+    watch_parent()  # the worker ends when the main job is killed
     register()
     t0 = time.perf_counter()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):

@@ -23,6 +23,7 @@ from freeflyer.results.writer import provenance, write_results
 from freeflyer.pipelines.schema import register
 from freeflyer.pipelines.sweep import is_complete
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.watchdog import watch_parent
 
 register()
 
@@ -91,6 +92,8 @@ def main(cfg: DictConfig) -> None:
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
     sweeping = hc.mode == RunMode.MULTIRUN
+    if sweeping:  # a worker of a sweep ends when the sweep's main process is killed
+        watch_parent()
     try:
         info = run_job(cfg, out_dir, sweeping=sweeping)
     except ValueError as exc:

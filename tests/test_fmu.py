@@ -117,7 +117,9 @@ def test_archive_carries_binary_sources_and_the_generated_model(fmu_path, robots
         model_c = zf.read("sources/model.c").decode()
         integrator_c = zf.read("sources/ff_integrator.c").decode()
     expected = codegen.generate_source({k: robot.symbolic[k] for k in FMU_FUNCTIONS}, prefix="freeflyer_pm_planar_3arm")
-    assert model_c == expected
+    from freeflyer.fmu.builder import _HIDDEN  # the visibility prelude: internal symbols hidden
+
+    assert model_c == _HIDDEN + expected
     assert integrator_c == codegen.integrator_source()
 
 

@@ -57,6 +57,11 @@ struct ff_instance {
   unsigned categories;
   ff_calloc_fn calloc_fn;
   ff_free_fn free_fn;
+  /* The importer's tolerance (setupExperiment / enterInitializationMode), applied to rtol at
+   * exitInitializationMode: after every start value, so that it overrides rtol in FMI 2 and FMI 3
+   * alike (FMI 2 sets start values after setupExperiment, FMI 3 before enterInitializationMode). */
+  int tolerance_defined;
+  double tolerance;
   /* CasADi scratch, sized for the largest of the four functions */
   ff_casadi_mem mem;
   void* scratch;
@@ -209,11 +214,12 @@ ff_status ff_setup(ff_instance* c, int tolerance_defined, double tolerance, doub
                   mode_name(c->s.mode));
   if (!isfinite(start_time)) return ff_log(c, FF_ERROR, "startTime = %g is not finite", start_time);
   c->s.start_time = c->s.time = c->s.r[0] = start_time;
+  c->tolerance_defined = 0;
   if (tolerance_defined) {
     if (!(tolerance > 0.0) || !isfinite(tolerance))
       return ff_log(c, FF_ERROR, "tolerance = %g: must be > 0", tolerance);
-    c->s.r[FF_VR_RTOL] = tolerance;
-    ff_log(c, FF_OK, "rtol = %g from the experiment's tolerance", tolerance);
+    c->tolerance_defined = 1;
+    c->tolerance = tolerance;
   }
   return FF_OK;
 }
@@ -265,6 +271,10 @@ ff_status ff_exit_init(ff_instance* c) {
                       ff_name[FF_VR_P + 7 * b + i], pb[i]);
       }
   }
+  if (c->tolerance_defined) {
+    c->s.r[FF_VR_RTOL] = c->tolerance;
+    ff_log(c, FF_OK, "rtol = %g from the experiment's tolerance", c->tolerance);
+  }
   if (check_tunables(c) != FF_OK) {
     c->s.mode = FF_MODE_ERROR;
     return FF_ERROR;
@@ -302,6 +312,7 @@ ff_status ff_terminate(ff_instance* c) {
 
 ff_status ff_reset(ff_instance* c) {
   load_start_values(&c->s);
+  c->tolerance_defined = 0;
   return FF_OK;
 }
 

@@ -12,6 +12,21 @@
 #ifndef FF_FMU_H
 #define FF_FMU_H
 
+/* Every internal function of the FMU is hidden: only the fmi2* / fmi3* functions, declared
+ * with FMI2_Export / FMI3_Export (visibility "default") by the standard headers included
+ * before this one, are exported. Stated in the source, not as a compiler flag, so that a
+ * binary rebuilt from sources/ (fmpy compile, an importer's own build) hides them too and two
+ * FMUs loaded in one process never bind to each other's ff_* functions. No pop: it covers the
+ * whole translation unit after this point (ff_integrator.c included by ff_fmu.c too). */
+#include <math.h> /* the C library's declarations first: they keep their default visibility */
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#if defined(__GNUC__) && !defined(_WIN32)
+#pragma GCC visibility push(hidden)
+#endif
+
 #include <stddef.h>
 
 /* Kind of each Float64 value reference (ff_kind[] in ff_model_config.h). */

@@ -44,6 +44,17 @@ __all__ = [
 
 _INERTIA_REL_TOL = 1e-12
 
+# The keys each mapping may hold; anything else is a typo (``home_dge``) and is refused with the
+# nearest valid key, since a silently ignored key runs a different robot than the file says.
+_KEYS = {
+    "<root>": ("name", "planar", "spacecraft", "appendages", "home"),
+    "spacecraft": ("name", "mass", "inertia", "max_force", "max_torque"),
+    "appendage": ("name", "r0", "mount_rpy_deg", "end_effector", "links"),
+    "link": ("name", "joint", "mass", "inertia", "l", "r", "axis", "twist_deg", "max_torque", "home_deg"),
+    "home_planar": ("cm_position", "attitude_deg"),
+    "home_spatial": ("cm_position", "attitude_rpy_deg"),
+}
+
 
 @dataclass(frozen=True)
 class Spacecraft:
@@ -136,6 +147,19 @@ class _Reader:
     def fail(self, key: str, message: str) -> None:
         raise ValueError(f"{self.source}: {key}: {message}")
 
+    def known_keys(self, data: Any, kind: str, path: str) -> None:
+        """Refuse a key of ``data`` not in ``_KEYS[kind]``, naming the nearest valid one."""
+        import difflib
+
+        if not isinstance(data, Mapping):
+            self.fail(path or "<root>", f"must be a mapping (got {type(data).__name__})")
+        allowed = _KEYS[kind]
+        for key in data:
+            if key not in allowed:
+                near = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+                hint = f"did you mean {near[0]!r}? " if near else ""
+                self.fail(_join(path, str(key)), f"unknown key ({hint}allowed: {', '.join(allowed)})")
+
     def get(self, data: Mapping[str, Any], key: str, path: str, default: Any = ...):
         if not isinstance(data, Mapping):
             self.fail(path or "<root>", f"must be a mapping (got {type(data).__name__})")
@@ -144,6 +168,12 @@ class _Reader:
                 self.fail(_join(path, key), "missing key")
             return default
         return data[key]
+
+    def text(self, data, key, path, default=...) -> str:
+        value = self.get(data, key, path, default)
+        if not isinstance(value, str) or not value.strip():
+            self.fail(_join(path, key), f"must be a non-empty name (got {value!r})")
+        return value
 
     def number(self, data, key, path, default=..., positive=False, nonnegative=False) -> float:
         value = self.get(data, key, path, default)
@@ -240,19 +270,23 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
         One line, ``"<source>: <key>: <what is wrong>"``.
     """
     rd = _Reader(source)
+    if data is None or (isinstance(data, Mapping) and not data):
+        rd.fail("<root>", f"empty robot description (a robot is a mapping with {', '.join(_KEYS['<root>'])})")
     if not isinstance(data, Mapping):
-        rd.fail("<root>", "robot description must be a mapping")
-    name = str(rd.get(data, "name", ""))
+        rd.fail("<root>", f"robot description must be a mapping (got {type(data).__name__})")
+    rd.known_keys(data, "<root>", "")
+    name = rd.text(data, "name", "")
     planar = rd.get(data, "planar", "", default=False)
     if not isinstance(planar, bool):
         rd.fail("planar", f"must be true or false (got {planar!r})")
 
     scd = rd.get(data, "spacecraft", "")
+    rd.known_keys(scd, "spacecraft", "spacecraft")
     sc_mass = rd.number(scd, "mass", "spacecraft", positive=True)
     sc_inertia = rd.inertia(scd, "inertia", "spacecraft", planar)
     max_force = _limits(rd, scd, "max_force", "spacecraft", planar, planar_size=2)
     max_torque = _limits(rd, scd, "max_torque", "spacecraft", planar, planar_size=1)
-    spacecraft = Spacecraft(str(rd.get(scd, "name", "spacecraft", default="spacecraft")), sc_mass,
+    spacecraft = Spacecraft(rd.text(scd, "name", "spacecraft", default="spacecraft"), sc_mass,
                             sc_inertia, max_force, max_torque)
 
     apps_raw = rd.get(data, "appendages", "")
@@ -263,7 +297,8 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
     appendages = []
     for a, app in enumerate(apps_raw):
         apath = f"appendages[{a}]"
-        app_name = str(rd.get(app, "name", apath))
+        rd.known_keys(app, "appendage", apath)
+        app_name = rd.text(app, "name", apath)
         r0 = rd.vector(app, "r0", apath)
         mount_rpy = np.deg2rad(rd.vector(app, "mount_rpy_deg", apath, default=[0.0, 0.0, 0.0]))
         if planar and (abs(r0[2]) > 0 or abs(mount_rpy[0]) > 0 or abs(mount_rpy[1]) > 0):
@@ -274,8 +309,9 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
         links = []
         for i, ld in enumerate(links_raw):
             lpath = f"{apath}.links[{i}]"
-            link_name = str(rd.get(ld, "name", lpath))
-            joint_name = str(rd.get(ld, "joint", lpath))
+            rd.known_keys(ld, "link", lpath)
+            link_name = rd.text(ld, "name", lpath)
+            joint_name = rd.text(ld, "joint", lpath)
             if link_name in names:
                 rd.fail(f"{lpath}.name", f"duplicate body name {link_name!r}")
             if joint_name in joint_names or joint_name in names:
@@ -306,13 +342,14 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
                 max_torque=rd.number(ld, "max_torque", lpath, positive=True),
                 home=math.radians(rd.number(ld, "home_deg", lpath, default=0.0)),
             ))
-        ee = str(rd.get(app, "end_effector", apath, default=f"{app_name}_ee"))
+        ee = rd.text(app, "end_effector", apath, default=f"{app_name}_ee")
         if ee in names:
             rd.fail(f"{apath}.end_effector", f"duplicate name {ee!r}")
         names.add(ee)
         appendages.append(Appendage(app_name, r0, mount_rpy, tuple(links), ee))
 
     home = rd.get(data, "home", "", default={})
+    rd.known_keys(home, "home_planar" if planar else "home_spatial", "home")
     if planar:
         theta0 = math.radians(rd.number(home, "attitude_deg", "home", default=0.0))
         home_att = np.array([0.0, 0.0, theta0])
@@ -327,7 +364,8 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
 def _limits(rd: _Reader, data, key, path, planar, planar_size) -> np.ndarray:
     value = rd.get(data, key, path)
     full = _join(path, key)
-    arr = np.atleast_1d(np.asarray(value, dtype=float)) if not isinstance(value, str) else None
+    arr = _as_float_array(value)
+    arr = None if arr is None else np.atleast_1d(arr)
     expected = planar_size if planar else 3
     if arr is None or arr.shape != (expected,):
         rd.fail(full, f"must be {expected} number(s) (got {value!r})")

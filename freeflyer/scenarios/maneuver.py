@@ -18,12 +18,33 @@ from freeflyer.scenarios.rate_control import JointMotion, LineTask, RMRCSettings
 from freeflyer.model.robot import load_robot
 from freeflyer.model.uncertainty import perturbed_description
 
-__all__ = ["CONTROLLERS", "validate_settings", "run_maneuver"]
+__all__ = ["CONTROLLERS", "MAX_STEPS", "SLEW_TOLERANCE_RAD", "validate_settings", "task_tolerances", "run_maneuver"]
 
 CONTROLLERS = {"mb1": MB1Controller, "mb2": MB2Controller, "tj": TJController}
 RATE_CONTROLLERS = ("rmrc",)
 SCENARIO_KINDS = {"capture": CONTROLLERS, "slew": CONTROLLERS, "joint_motion": RATE_CONTROLLERS,
                   "line": RATE_CONTROLLERS}
+
+
+# A run longer than this many controller updates (or output samples for the rate-level U&Y
+# scenarios) is refused: at ~0.35 ms per update (pm_capture, 2 cores) 1e6 updates are already
+# about 6 minutes of computing and a 1e6-row results file; a longer study is a sweep of shorter runs.
+MAX_STEPS = 1_000_000
+
+
+def _numbers(value, key, size=None, what="numbers"):
+    """``value`` as a float array, finite, of ``size`` entries (no broadcasting of short lists)."""
+    arr = None
+    if not isinstance(value, (str, bytes, bool)):
+        try:
+            arr = np.atleast_1d(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{key}: must be {'a list of ' + str(size) if size else 'finite'} {what} (got {value!r})")
+    if size is not None and arr.size != size:
+        raise ValueError(f"{key}: needs {size} {what} (got {arr.size}: {list(value) if isinstance(value, (list, tuple)) else value!r})")
+    return arr
 
 
 def _positive(value, key, allow_zero=False):
@@ -45,8 +66,30 @@ def controller_gains(cfg: Mapping[str, Any]) -> tuple[str, dict]:
     return "controller", c
 
 
-def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
-    """One-line ValueError naming the key for gains, planner, uncertainty and sim values."""
+def validate_settings(cfg: Mapping[str, Any], n_outputs: int, n_joints: int | None = None,
+                      planar: bool | None = None) -> None:
+    """One-line ValueError naming the key and what is allowed, for every run setting.
+
+    Parameters
+    ----------
+    cfg : the plain run config (robot, controller, planner, uncertainty, scenario, sim)
+    n_outputs : controlled outputs of the task-space controllers (the robot's nv)
+    n_joints, planar : the robot's joint count and kind, for the lengths of joint lists and
+        of the capture vectors (2 planar, 3 spatial); default from ``cfg["robot"]``.
+
+    Lists must have exactly their length (nothing is stretched), numbers must be finite and in
+    range, ``sim.t_final`` at most ``MAX_STEPS`` controller updates, and ``sim.fmu`` an FMU file.
+    """
+    robot = cfg.get("robot") if isinstance(cfg.get("robot"), Mapping) else {}
+    if planar is None:
+        planar = bool(robot.get("planar", False))
+    if n_joints is None:
+        n_joints = n_outputs - (3 if planar else 6)
+    sc = cfg.get("scenario")
+    if not isinstance(sc, Mapping):
+        raise ValueError(f"scenario: a scenario is required (got {sc!r})")
+    _validate_sim(cfg, sc)
+    _validate_scenario(sc, n_joints, planar)
     c = cfg["controller"]
     kind = cfg["scenario"]["kind"]
     if kind not in SCENARIO_KINDS:
@@ -68,6 +111,11 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
             raise ValueError(f"{prefix}.ki: needs {n_outputs} gains (got {arr.size})")
     p = cfg["planner"]
     _positive(p["a1"], "planner.a1")
+    if kind == "capture":
+        _numbers(p["a1"], "planner.a1", 2 if planar else 3, "accelerations (m/s^2, one per axis)")
+    _positive(p["grasp_half_width"], "planner.grasp_half_width")
+    if not abs(float(_numbers(p["grasp_misalignment_deg"], "planner.grasp_misalignment_deg")[0])) < 90.0:
+        raise ValueError(f"planner.grasp_misalignment_deg: must be in (-90, 90) deg (got {p['grasp_misalignment_deg']})")
     _positive(p["a1_rot"], "planner.a1_rot")
     _positive(p["decel_ratio"], "planner.decel_ratio")
     _positive(p["decel_ratio_rot"], "planner.decel_ratio_rot")
@@ -82,13 +130,69 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     level = cfg["uncertainty"]["level"]
     if not 0.0 <= level < 1.0:
         raise ValueError(f"uncertainty.level: must be in [0, 1) (got {level})")
+
+
+def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any]) -> None:
+    """sim.*: rates, tolerance, run length (``MAX_STEPS``), plant and its FMU file."""
     s = cfg["sim"]
-    for key in ("control_rate", "output_rate", "rtol"):
+    rate_level = cfg["controller"]["name"] in RATE_CONTROLLERS
+    for key in ("output_rate",) if rate_level else ("control_rate", "output_rate", "rtol"):
         _positive(s[key], f"sim.{key}")
+    if not rate_level and not float(s["rtol"]) < 1.0:
+        raise ValueError(f"sim.rtol: must be in (0, 1) (got {s['rtol']})")
     if s.get("t_final") is not None:
         _positive(s["t_final"], "sim.t_final")
+    t_final = float(s["t_final"] if s.get("t_final") is not None else _positive(sc["duration"], "scenario.duration")[0])
+    rate_key = "output_rate" if rate_level else "control_rate"
+    steps = t_final * float(s[rate_key])
+    if steps > MAX_STEPS:
+        raise ValueError(f"sim.t_final: {t_final:g} s at sim.{rate_key} {float(s[rate_key]):g} Hz is {steps:.3g} steps; "
+                         f"at most {MAX_STEPS:.0e} per run (about 6 min of computing): shorten it or lower sim.{rate_key}")
     if s["plant"] not in ("native", "fmu"):
         raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native, fmu)")
+    if s["plant"] == "fmu" and s.get("fmu"):
+        _check_fmu_file(s["fmu"])
+
+
+def _check_fmu_file(path) -> None:
+    """sim.fmu names an FMU: a readable zip archive holding modelDescription.xml."""
+    import zipfile
+    from pathlib import Path
+
+    p = Path(str(path)).expanduser()
+    if not p.is_file():
+        raise ValueError(f"sim.fmu={path}: no such file (give a .fmu, or leave sim.fmu null to build the robot's FMU)")
+    try:
+        with zipfile.ZipFile(p) as z:
+            if "modelDescription.xml" not in z.namelist():
+                raise ValueError(f"sim.fmu={path}: not an FMU (the archive has no modelDescription.xml)")
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise ValueError(f"sim.fmu={path}: not an FMU (not a zip archive: {exc})") from None
+
+
+def _validate_scenario(sc: Mapping[str, Any], n_joints: int, planar: bool) -> None:
+    """scenario.*: the lengths and ranges of the kind's vectors (no broadcasting of short lists)."""
+    kind = sc.get("kind")
+    dim = 2 if planar else 3
+    if kind == "capture":
+        _numbers(sc["x_obj0"], "scenario.x_obj0", dim, "coordinates (m, spacecraft frame)")
+        _numbers(sc["v_obj0"], "scenario.v_obj0", dim, "velocity components (m/s)")
+        _numbers(sc["v0"], "scenario.v0", dim, "velocity components (m/s)")
+        _numbers(sc.get("omega0", 0.0), "scenario.omega0", 1, "rate (rad/s)")
+        _numbers(sc.get("target_dv") or [0.0] * dim, "scenario.target_dv", dim, "velocity components (m/s)")
+        if sc.get("target_dv_time") is not None:
+            _positive(sc["target_dv_time"], "scenario.target_dv_time", allow_zero=True)
+    elif kind == "slew":
+        for key in ("delta0_deg", "deltaf_deg"):
+            _numbers(sc[key], f"scenario.{key}", 3, "Euler angles (deg: alpha, beta, gamma)")
+    elif kind == "line":
+        if sc.get("initial_joints_deg") is not None:
+            _numbers(sc["initial_joints_deg"], "scenario.initial_joints_deg", n_joints, "joint angles (deg)")
+        if sc.get("target_offset") is not None:
+            _numbers(sc["target_offset"], "scenario.target_offset", 3, "coordinates (m, inertial)")
+    elif kind == "joint_motion":
+        for i, wp in enumerate(sc.get("waypoints_deg") or []):
+            _numbers(wp, f"scenario.waypoints_deg[{i}]", n_joints, "joint angles (deg)")
 
 
 def _validate_rate(cfg: Mapping[str, Any]) -> None:
@@ -148,15 +252,16 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
     With ``sim.plant: fmu`` the closed loop steps the plant FMU at ``fmu_path`` through FMPy
     instead of :meth:`Robot.integrate` (same generated model, same integrator)."""
     plant = load_robot(cfg["robot"], source=robot_source)
+    validate_settings(cfg, plant.nv, plant.description.n_joints, plant.planar)
     if cfg["scenario"]["robot"] != plant.name:
         raise ValueError(f"scenario.robot: scenario {cfg['scenario']['name']!r} needs robot "
                          f"{cfg['scenario']['robot']!r}, got robot {plant.name!r}")
-    validate_settings(cfg, plant.nv)
     if cfg["controller"]["name"] in RATE_CONTROLLERS:
         if cfg["sim"]["plant"] == "fmu":
             raise ValueError("sim.plant: fmu steps the dynamic plant; the rate controllers use the kinematic "
                              "model (use sim.plant=native)")
-        return _run_rate_scenario(plant, cfg)
+        frame, info = _run_rate_scenario(plant, cfg)
+        return frame, _with_task_outcome(info, frame, cfg, plant)
     level = float(cfg["uncertainty"]["level"])
     if level == 0.0:
         model = plant
@@ -187,7 +292,57 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
             "saturation_counts": result.saturation_counts,
             "capture_start": {k: float(v) for k, v in getattr(scenario, "t_switch", {}).items()},
             "replans": list(getattr(scenario, "replans", []))}
-    return frame, info
+    return frame, _with_task_outcome(info, frame, cfg, plant, scenario)
+
+
+# A slew ends "achieved" within 1 deg of its final attitude: the paper gives no number; 1 deg is
+# far above what a tracking controller leaves (MB2 ends Fig. 2's slew at ~1e-6 rad) and far
+# below the tens of degrees MB1 is off after the Euler-angle singularity, so the verdict does not
+# hang on the integrator or the gains.
+SLEW_TOLERANCE_RAD = float(np.radians(1.0))
+
+
+def task_tolerances(cfg: Mapping[str, Any], plant, capture_arms=CaptureSettings.capture_arms) -> dict[str, float]:
+    """Final-error limits of the scenario's task: column of the results -> limit (m or rad).
+
+    capture (P&M §IV) and line (U&Y B, C1, C2): each capturing end effector's final
+    ``ee_pos_err_<ee>`` at most ``planner.grasp_half_width`` -- the grasp points lie that far
+    either side of the target, so a hand farther than that from its point is not at its side of
+    the target and has not grasped it. slew (P&M Fig. 2): final ``sc_att_err`` at most
+    ``SLEW_TOLERANCE_RAD``. joint_motion (U&Y A1, A2) prescribes the joints and has no task-space goal.
+    """
+    kind = cfg["scenario"]["kind"]
+    half_width = float(cfg["planner"]["grasp_half_width"])
+    if kind == "capture":
+        ees = [a.end_effector for a in plant.description.appendages if a.name in capture_arms]
+        return {f"ee_pos_err_{ee}": half_width for ee in ees}
+    if kind == "line":
+        return {f"ee_pos_err_{plant.description.appendages[0].end_effector}": half_width}
+    if kind == "slew":
+        return {"sc_att_err": SLEW_TOLERANCE_RAD}
+    return {}
+
+
+def _with_task_outcome(info: dict[str, Any], frame: pd.DataFrame, cfg: Mapping[str, Any], plant,
+                       scenario=None) -> dict[str, Any]:
+    """Status ``missed`` (with the final errors in the message) for an ``ok`` run whose final
+    task errors exceed :func:`task_tolerances`."""
+    if info["status"] != "ok" or frame.empty:
+        return info
+    misses = []
+    settings = getattr(scenario, "s", None)
+    arms = getattr(settings, "capture_arms", CaptureSettings.capture_arms)
+    for column, limit in task_tolerances(cfg, plant, arms).items():
+        if column not in frame:
+            continue
+        final = float(frame[column].iloc[-1])
+        if not final <= limit:  # NaN counts as missed
+            unit = "rad" if column == "sc_att_err" else "m"
+            misses.append(f"final {column} {final:.3g} {unit} > {limit:.3g} {unit}")
+    if misses:
+        info = {**info, "status": "missed",
+                "message": f"task not achieved at t = {float(frame['t'].iloc[-1]):.3f} s: " + "; ".join(misses)}
+    return info
 
 
 def build_scenario(plant, cfg: Mapping[str, Any]):
