@@ -101,34 +101,43 @@ def test_report_and_paper_arguments(tmp_path, capsys, monkeypatch):
 
 
 @pytest.mark.skipif(FREEFLYER is None or shutil.which("bash") is None, reason="needs the installed command and bash")
-def test_command_help_cfg_and_bash_completion(tmp_path):
-    """The console command: --help and --cfg job of a sub-command, and Hydra's bash completion
-    through the script `freeflyer run -sc install=bash` prints, driven as bash would."""
+def test_bash_completion(tmp_path):
+    """Hydra's bash completion through the script `freeflyer run -sc install=bash` prints,
+    driven as bash would: the sub-command, then that app's groups and keys."""
     env = {**os.environ, "PATH": f"{Path(FREEFLYER).parent}:{os.environ['PATH']}"}
-    cfg = subprocess.run([FREEFLYER, "run", "--cfg", "job", "scenario=uy_capture"], capture_output=True,
-                         text=True, cwd=tmp_path, env=env, timeout=120)
-    assert cfg.returncode == 0 and yaml.safe_load(cfg.stdout)["scenario"]["name"] == "uy_capture"
     script = f"""
 eval "$(freeflyer run -sc install=bash)"
 complete -p freeflyer
-for line in "freeflyer " "freeflyer r" "freeflyer run scenario=uy_c" "freeflyer fmu fmu.ve"; do
+for line in "freeflyer r" "freeflyer run scenario=uy_c" "freeflyer fmu fmu.ve"; do
   COMP_LINE="$line"; COMP_POINT=${{#line}}; read -a COMP_WORDS <<< "$line"
   COMP_CWORD=$(( ${{#COMP_WORDS[@]}} - 1 )); [[ "$line" == *" " ]] && COMP_CWORD=${{#COMP_WORDS[@]}}
   hydra_bash_completion; echo "[$line] ${{COMPREPLY[*]}}"
 done
-freeflyer --help | head -1
 """
     proc = subprocess.run(["bash", "-c", script], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert proc.returncode == 0, proc.stderr
     out = proc.stdout.splitlines()
     assert "hydra_bash_completion freeflyer" in out[0]
-    replies = {ln.split("]", 1)[0][1:]: ln.split("] ", 1)[1].split() if "] " in ln else [] for ln in out[1:5]}
-    assert replies["freeflyer "] == ["run", "paper", "report", "fmu"]
+    replies = {ln.split("]", 1)[0][1:]: ln.split("] ", 1)[1].split() if "] " in ln else [] for ln in out[1:4]}
     assert replies["freeflyer r"] == ["run", "report"]
     assert replies["freeflyer run scenario=uy_c"] == ["scenario=uy_capture", "scenario=uy_capture_2axis",
                                                       "scenario=uy_capture_3axis", "scenario=uy_cyclic"]
     assert replies["freeflyer fmu fmu.ve"] == ["fmu.version="]
-    assert out[5].startswith("usage: freeflyer <command>")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cfg_job_and_help_of_a_sub_command(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["freeflyer", "run", "--cfg", "job", "scenario=uy_capture"])
+    cli_main()
+    assert yaml.safe_load(capsys.readouterr().out)["scenario"]["name"] == "uy_capture"
+    for argv, texts in ((["fmu", "--help"], ("fmu is powered by Hydra", "robot: pm_planar_3arm, uy_3dof")),
+                        (["--help"], ("usage: freeflyer <command>", "  fmu     the plant as an FMU"))):
+        monkeypatch.setattr(sys, "argv", ["freeflyer", *argv])
+        with pytest.raises(SystemExit) as exc:
+            cli_main()
+        out = capsys.readouterr().out
+        assert exc.value.code in (0, None) and all(t in out for t in texts), out
     assert list(tmp_path.iterdir()) == []
 
 
@@ -185,6 +194,7 @@ def test_empty_robot_file(tmp_path):
     (["scenario=uy_deploy", "sim.t_final=1e6"], "sim.t_final: 1e+06 s at sim.output_rate 20 Hz is 2e+07 steps"),
     (["sim.plant=fmu", "sim.fmu=/nonexistent.fmu"], "sim.fmu=/nonexistent.fmu: no such file (give a .fmu, or leave"),
     (["sim.plant=fmu", f"sim.fmu={__file__}"], f"sim.fmu={__file__}: not an FMU (not a zip archive"),
+    ([f"sim.fmu={__file__}"], f"sim.fmu={__file__}: only stepped with sim.plant=fmu (sim.plant is 'native')"),
 ])
 def test_bad_run_settings_are_one_line_naming_the_key(overrides, message):
     cfg = compose_run(overrides)

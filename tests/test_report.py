@@ -164,9 +164,11 @@ def test_fig2_attitude_error_through_the_singularity(df):
     a, b = fig.axes
     _assert_units(fig)
     assert a.get_ylabel() == "attitude error (deg)"
-    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1", "MB2"]
+    # MB1 ends the (shortened) slew off its final attitude: its run's status, missed, is in the legend
+    labels = {"mb1": "MB1 (missed)", "mb2": "MB2"}
+    assert [ln.get_label() for ln in _data_lines(a)] == list(labels.values())
     for ctrl in ("mb1", "mb2"):
-        t, deg = _line(a, ctrl.upper())
+        t, deg = _line(a, labels[ctrl])
         run = _run(df, scenario__name="pm_3d_singularity", controller__name=ctrl)
         np.testing.assert_allclose(deg, np.degrees(run["sc_att_err"].to_numpy()))
         assert t[-1] == pytest.approx(6.0)
@@ -288,7 +290,8 @@ def test_runs_and_provenance_listed(rendered):
     status = {r["run"]: r["status"] for r in res.runs}
     assert status["scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]"] == "failed"
     assert status["scenario=uy_deploy"] == "incomplete"
-    assert sum(s == "ok" for s in status.values()) == 6
+    assert status["scenario=pm_3d_singularity/controller=mb1"] == "missed"  # off its attitude after the singularity
+    assert sum(s == "ok" for s in status.values()) == 5
     for text in (html, md):
         assert "beyond the arm&#x27;s reach" in text or "beyond the arm's reach" in text   # the failure's message
         assert "scenario=uy_deploy" in text and "incomplete" in text

@@ -150,7 +150,9 @@ def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any]) -> None:
                          f"at most {MAX_STEPS:.0e} per run (about 6 min of computing): shorten it or lower sim.{rate_key}")
     if s["plant"] not in ("native", "fmu"):
         raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native, fmu)")
-    if s["plant"] == "fmu" and s.get("fmu"):
+    if s.get("fmu"):
+        if s["plant"] != "fmu":
+            raise ValueError(f"sim.fmu={s['fmu']}: only stepped with sim.plant=fmu (sim.plant is {s['plant']!r})")
         _check_fmu_file(s["fmu"])
 
 
