@@ -146,7 +146,8 @@ def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any]) -> None:
     rate_key = "output_rate" if rate_level else "control_rate"
     steps = t_final * float(s[rate_key])
     if steps > MAX_STEPS:
-        raise ValueError(f"sim.t_final: {t_final:g} s at sim.{rate_key} {float(s[rate_key]):g} Hz is {steps:.3g} steps; "
+        key = "sim.t_final" if s.get("t_final") is not None else "scenario.duration"
+        raise ValueError(f"{key}: {t_final:g} s at sim.{rate_key} {float(s[rate_key]):g} Hz is {steps:.3g} steps; "
                          f"at most {MAX_STEPS:.0e} per run (about 6 min of computing): shorten it or lower sim.{rate_key}")
     if s["plant"] not in ("native", "fmu"):
         raise ValueError(f"sim.plant: {s['plant']!r} is not available (have: native, fmu)")
@@ -180,7 +181,7 @@ def _validate_scenario(sc: Mapping[str, Any], n_joints: int, planar: bool) -> No
         _numbers(sc["x_obj0"], "scenario.x_obj0", dim, "coordinates (m, spacecraft frame)")
         _numbers(sc["v_obj0"], "scenario.v_obj0", dim, "velocity components (m/s)")
         _numbers(sc["v0"], "scenario.v0", dim, "velocity components (m/s)")
-        _numbers(sc.get("omega0", 0.0), "scenario.omega0", 1, "rate (rad/s)")
+        _numbers(sc.get("omega0", 0.0), "scenario.omega0", 1 if planar else None, "rate (rad/s)")
         _numbers(sc.get("target_dv") or [0.0] * dim, "scenario.target_dv", dim, "velocity components (m/s)")
         if sc.get("target_dv_time") is not None:
             _positive(sc["target_dv_time"], "scenario.target_dv_time", allow_zero=True)
