@@ -72,6 +72,10 @@ class ScenarioConf:
     # kind = slew (P&M Fig. 2)
     delta0_deg: Optional[list[float]] = None
     deltaf_deg: Optional[list[float]] = None
+    arms: Optional[list[str]] = None         # slew: appendages whose end effectors are tracked in task space
+    pointing: Optional[list[str]] = None     # slew: appendages whose boresight is held inertially
+    # kind = capture, spatial (pm_spatial_capture)
+    target_omega: Optional[list[float]] = None  # rad/s, the target's tumbling rate (inertial)
 
 
 @dataclass

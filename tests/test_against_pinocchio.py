@@ -55,6 +55,7 @@ def _random_planar():
 CASES = {
     "pm_planar_3arm": _builtin("pm_planar_3arm"),
     "uy_3dof": _builtin("uy_3dof"),
+    "pm_spatial_2arm": _builtin("pm_spatial_2arm"),
     "random_spatial_3arm_234": _random_spatial,
     "random_planar_2arm_33": _random_planar,
 }

@@ -106,16 +106,22 @@ def test_run_pipeline_rejects_unknown_controller(tmp_path):
 
 @pytest.mark.parametrize("controller", ["mb1", "mb2"])
 def test_euler_singularity_fig2(controller):
-    """P&M Fig. 2: through the beta = 90 deg representational singularity at 4.75 s MB1's
-    attitude error grows (or MB1 fails), MB2 keeps tracking."""
+    """P&M Fig. 2 on pm_spatial_2arm (arms and antenna in task space): MB1, integrating its own
+    Euler angles, meets S0's singularity as beta reaches 90 deg at 4.75 s and fails there naming
+    S0; MB2 (Euler parameters) keeps tracking through it."""
     frame, info = run_maneuver(_cfg(["scenario=pm_3d_singularity", f"controller={controller}"]))
-    before = frame[frame.t <= 4.5].sc_att_err.max()
-    after = frame[frame.t >= 5.0].sc_att_err.max() if len(frame[frame.t >= 5.0]) else np.inf
-    assert before < np.radians(0.01)  # both track before the singularity
+    before = frame[frame.t <= 4.5]
+    assert before.sc_att_err.max() < np.radians(0.01)  # both track before the singularity
+    assert before.ee_pos_err_arm1_ee.max() < 1e-3 and before.pointing_err_antenna.max() < 1e-3
     if controller == "mb1":
-        assert info["status"] == "failed" or after > np.radians(1.0)
+        assert info["status"] == "failed" and "S0" in info["message"], info
+        t_fail = float(info["message"].split("t = ")[1].split(" s")[0])
+        assert 4.5 < t_fail <= 4.75
+        assert np.degrees(frame.beta.max()) > 89.0  # the continued beta really approached 90 deg
     else:
-        assert info["status"] == "ok" and after < np.radians(0.01)
+        assert info["status"] == "ok"
+        assert frame.sc_att_err.max() < np.radians(0.01)
+        assert frame.beta.max() > np.radians(104.9)  # it went through beta = 90 deg to 105 deg
 
 
 def test_target_change_triggers_replan_and_capture_still_meets_target():
@@ -143,3 +149,45 @@ def test_run_pipeline_rejects_typo_and_wrong_type(tmp_path):
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", override, f"hydra.run.dir={tmp_path}"],
                               capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
         assert proc.returncode != 0 and expected in proc.stderr, proc.stderr
+
+
+def test_planar_mb2_runs_eq37_not_mb1(pm_robot):
+    """MB2 on the planar robot uses Eq. (37) with Euler parameters about z: at a 1 rad attitude
+    error its attitude acceleration command is -2 Kp tan(e/2) (Eq. B1 with omega_e = 0), not
+    MB1's -Kp e (Eq. 26), so the two laws give different generalized forces."""
+    from freeflyer.control.common import OutputSelection, Reference
+    from freeflyer.control.mb1 import MB1Controller
+    from freeflyer.control.mb2 import MB2Controller
+
+    r = pm_robot
+    q, v = r.home_configuration(), np.zeros(r.nv)
+    idx = r.task_row_index
+    rows = idx["spacecraft_position"] + idx["spacecraft_attitude"] + idx["arm1_ee_position"] \
+        + idx["arm2_ee_position"] + idx["antenna_attitude"]
+    sel = OutputSelection(tuple(("task", i) for i in rows), (False, False, True, False, False, False, False, True),
+                          tuple(map(str, rows)))
+    y = r.task_rows_euler(q)[rows]
+    y_des = y.copy()
+    y_des[2] += 1.0  # spacecraft attitude 1 rad behind its reference
+    ref = Reference(y_des, np.zeros(8), np.zeros(8))
+    kp, kd = np.full(8, 4.0), np.full(8, 2.0)
+    Q1, _ = MB1Controller(r, kp, kd)(0.0, q, v, sel, ref)
+    Q2, _ = MB2Controller(r, kp, kd)(0.0, q, v, sel, ref)
+    # the commanded output accelerations: J^-1-free check through H and C of the same model
+    J = sel.jacobian(r.task_jacobian_velocity(q), 3)
+    acc1 = J @ np.linalg.solve(r.mass_matrix(q), Q1 - r.nonlinear_terms(q, v))
+    acc2 = J @ np.linalg.solve(r.mass_matrix(q), Q2 - r.nonlinear_terms(q, v))
+    assert acc1[2] == pytest.approx(4.0 * 1.0, rel=1e-9)            # MB1: Kp e
+    assert acc2[2] == pytest.approx(2 * 4.0 * np.tan(0.5), rel=1e-9)  # MB2: 2 Kp eps_e / n_e
+    np.testing.assert_allclose(np.delete(acc1, 2), np.delete(acc2, 2), atol=1e-9)
+
+
+def test_planar_mb2_almost_identical_to_mb1():
+    """P&M §IV.2: on the planar robot MB1 and MB2 'yield almost identical results'. Rule (the
+    claim's): the arm-1 EE error histories differ by more than 0 (MB2 is its own law) and by at most
+    1 % of MB1's peak. 10 % model error, seed 0, first 13 s (chase and the start of capture)."""
+    runs = {c: run_maneuver(_cfg([f"controller={c}", "uncertainty.level=0.1", "sim.t_final=13"]))[0]
+            for c in ("mb1", "mb2")}
+    e1, e2 = runs["mb1"].ee_pos_err_arm1_ee.to_numpy(), runs["mb2"].ee_pos_err_arm1_ee.to_numpy()
+    d = np.abs(e1 - e2).max()
+    assert 0.0 < d <= 0.01 * e1.max()

@@ -161,15 +161,20 @@ def test_fig4b_snapshots_and_animation(df, tmp_path):
 def test_fig2_attitude_error_through_the_singularity(df):
     fig = report.fig_pm2_singularity(df)
     assert "P&M Fig. 2" in fig._suptitle.get_text()
-    a, b = fig.axes
+    a, b, c = fig.axes
     _assert_units(fig)
     assert a.get_ylabel() == "attitude error (deg)"
-    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1", "MB2"]
-    for ctrl in ("mb1", "mb2"):
-        t, deg = _line(a, ctrl.upper())
+    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1 (failed)", "MB2"]
+    for ctrl, label in (("mb1", "MB1 (failed)"), ("mb2", "MB2")):
+        t, deg = _line(a, label)
         run = _run(df, scenario__name="pm_3d_singularity", controller__name=ctrl)
-        np.testing.assert_allclose(deg, np.degrees(run["sc_att_err"].to_numpy()))
-        assert t[-1] == pytest.approx(6.0)
+        np.testing.assert_allclose(deg, np.maximum(np.degrees(run["sc_att_err"].to_numpy()), 1e-9))
+        t, beta = _line(b, f"{label}: β actual")
+        np.testing.assert_allclose(beta, np.degrees(run["beta"].to_numpy()))
+        t, cond = _line(c, label)
+        np.testing.assert_allclose(cond, run["S0_cond"].to_numpy())
+    assert _line(a, "MB2")[0][-1] == pytest.approx(6.0)
+    assert _line(a, "MB1 (failed)")[0][-1] < 4.75   # MB1 stopped at the singularity
     t, beta = _line(b, "β desired")
     assert beta[t < 4.7].max() < 90.0 < beta[t > 4.8].min()   # the slew crosses beta = 90 deg at 4.75 s
 
@@ -288,7 +293,8 @@ def test_runs_and_provenance_listed(rendered):
     status = {r["run"]: r["status"] for r in res.runs}
     assert status["scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]"] == "failed"
     assert status["scenario=uy_deploy"] == "incomplete"
-    assert sum(s == "ok" for s in status.values()) == 6
+    assert status["scenario=pm_3d_singularity/controller=mb1"] == "failed"   # MB1 meets S0's singularity
+    assert sum(s == "ok" for s in status.values()) == 5
     for text in (html, md):
         assert "beyond the arm&#x27;s reach" in text or "beyond the arm's reach" in text   # the failure's message
         assert "scenario=uy_deploy" in text and "incomplete" in text

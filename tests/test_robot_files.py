@@ -69,7 +69,7 @@ def test_bad_robot_file_names_file_and_key(tmp_path, label, name, mutate, patter
 
 
 def test_unknown_robot_name():
-    with pytest.raises(ValueError, match=r"^no_such_robot: unknown robot name \(built-ins: pm_planar_3arm, uy_3dof\)$"):
+    with pytest.raises(ValueError, match=r"^no_such_robot: unknown robot name \(built-ins: pm_planar_3arm, pm_spatial_2arm, uy_3dof\)$"):
         freeflyer.load_robot("no_such_robot")
 
 

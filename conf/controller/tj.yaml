@@ -4,8 +4,9 @@ kp: [100, 100, 80, 80, 80, 80, 80, 80]
 kd: [150, 150, 100, 100, 100, 100, 100, 100]
 ki: null
 gains_by_scenario:
-  # pm_3d_singularity (uy_3dof, 9 outputs: x0 y0 z0, alpha beta gamma, joint1-3); the paper gives
-  # no gains for Fig. 2: chosen for ~2 s settling of the 2120 kg robot within its 500 N m torque.
+  # pm_3d_singularity (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz, arm2 xyz,
+  # antenna azimuth, elevation); the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the
+  # spacecraft and the arms at 2 s settling with critical damping (kp = 4, kd = 4), as the pointing.
   pm_3d_singularity:
-    kp: [4, 4, 4, 4, 4, 4, 16, 16, 16]
-    kd: [4, 4, 4, 4, 4, 4, 8, 8, 8]
+    kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
+    kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]

@@ -124,3 +124,4 @@ class TaskSpaceController:
         self.ki = np.zeros_like(self.kp) if ki is None else np.asarray(ki, dtype=float)
         self.nb = model.nv - model.layout.n_joints
         self._integral = np.zeros_like(self.kp)
+        self._delta_prev = None  # MB1/TJ: the previous step's Euler angles (continued history)

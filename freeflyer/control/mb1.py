@@ -4,11 +4,19 @@ from __future__ import annotations
 import numpy as np
 
 from freeflyer.control.common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
+from freeflyer.model.rotations import np_matrix_to_euler_near, np_quat_to_matrix
 
 __all__ = ["MB1Controller"]
 
 _ONE = np.ones((1, 1))  # S0 of a planar robot
-_S0_DET_LIMIT = 1e-8  # |det S0| = |cos(beta)| below this: S0(delta) is treated as singular
+# MB1 needs the Euler rates delta_dot = S0^-1 omega0_B (Eq. 15) from the measured body rate and maps
+# Q_delta back to Q through S0^-T (Eq. 19). A relative error in the measured rate is amplified by
+# cond(S0) (about 1/|cos(beta)| near the singularity); at cond(S0) = 1e3 a rate-gyro scale-factor
+# error of 1e-3 (1000 ppm, a common gyro class) is a 100 % error in the Euler rates, so MB1's
+# derivative feedback (Eq. 26-27) no longer means anything: we stop it there as failed, the
+# "computational failure" of P&M Fig. 2. (Our simulated measurements are exact, so without this
+# limit MB1 passes within cos(beta) ~ 1e-5 of the singularity; see the pm_fig2 claims.)
+S0_COND_LIMIT = 1e3
 
 
 class MB1Controller(TaskSpaceController):
@@ -23,15 +31,26 @@ class MB1Controller(TaskSpaceController):
     name = "mb1"
 
     def euler_state(self, q, v):
+        """q_delta, q_delta_dot and S0 (Eq. 15) of the measured state.
+
+        The controller keeps its own Euler-angle history: each step takes the triple nearest
+        the previous one (:func:`~freeflyer.model.rotations.np_matrix_to_euler_near`), so beta
+        passes through 90 deg as the attitude does rather than being reflected into
+        [-90, 90] deg -- MB1 meets the representational singularity of S0 (P&M Fig. 2).
+        """
         m = self.model
         nt, nr = m.layout.n_trans, m.layout.n_rot
-        qd = m.configuration_to_euler(q)
         if m.planar:  # theta0 is its own Euler angle: S0 = 1 (Eq. 15)
-            return qd, v, _ONE
+            return m.configuration_to_euler(q), v, _ONE
+        qd = m.configuration_to_euler(q)
+        if self._delta_prev is not None:
+            qd[nt:nt + nr] = np_matrix_to_euler_near(np_quat_to_matrix(q[nt:nt + 4]), self._delta_prev)
+        self._delta_prev = qd[nt:nt + nr].copy()
         S0 = m.euler_rate_matrix(qd)
-        if abs(np.linalg.det(S0)) < _S0_DET_LIMIT:
-            raise ControlError(f"MB1: Euler-angle representation singular (beta = {np.degrees(qd[nt + 1]):.4f} deg), "
-                               "S0(delta) of Eq. (15) cannot be inverted")
+        if np.linalg.cond(S0) > S0_COND_LIMIT:
+            raise ControlError(f"MB1: S0(delta) of Eq. (15) ill-conditioned (cond S0 = {np.linalg.cond(S0):.3g} > "
+                               f"{S0_COND_LIMIT:g} at beta = {np.degrees(qd[nt + 1]):.3f} deg): the Euler rates "
+                               "cannot be computed")
         qd_dot = v.copy()
         qd_dot[nt:nt + nr] = np.linalg.solve(S0, v[nt:nt + nr])
         return qd, qd_dot, S0

@@ -41,15 +41,33 @@ def attitude_acceleration_command(quat, omega_B, quat_des, omega_des, omega_dot_
     return u, eps_e, n_e
 
 
+def _planar_quat(angle):
+    """Euler parameters (x, y, z, w) of a rotation by ``angle`` about z (a planar attitude)."""
+    return np.array([0.0, 0.0, np.sin(0.5 * angle), np.cos(0.5 * angle)])
+
+
 class MB2Controller(TaskSpaceController):
     """Q = J_v^T (H_hat u + C_hat) (Eq. 33) == H J_v^-1 (u - J_v_dot v) + C.
 
-    Linear rows use u = Kp e + Kd e_dot + y_ddot_des (Eq. 35-36); for a spatial robot the
-    spacecraft attitude rows use Eq. (37) with the gains of those rows; planar attitude
-    rows are angles and use Eq. (35) as well (then MB2 equals MB1, as §IV notes).
+    Linear rows (positions, and a spatial antenna's pointing angles) use
+    u = Kp e + Kd e_dot + y_ddot_des (Eq. 35-36). Attitude rows use Eq. (37) with the gains of
+    those rows: the spatial spacecraft attitude with its quaternion; on a planar robot every
+    attitude row -- the spacecraft's theta_0 and each appendage tip attitude (delta^(3) of
+    Eq. 39) -- as a rotation about z with Euler parameters (0, 0, sin(a/2), cos(a/2)). For
+    small errors Eq. (37) is Eq. (26) (2 eps_e / n_e = 2 tan(e/2) ~ e, omega_e^2 / 4 ~ 0), so the
+    planar MB2 is close to MB1 but not identical (P&M §IV: "almost identical").
     """
 
     name = "mb2"
+
+    def _attitude_rows(self, sel: OutputSelection):
+        """Positions in ``sel`` of the rows that Eq. (37) controls."""
+        idx = self.model.task_row_index
+        att = set(idx["spacecraft_attitude"])
+        if self.model.planar:
+            for app in self.model.description.appendages:
+                att |= set(idx[f"{app.name}_attitude"])
+        return [k for k, (kind, i) in enumerate(sel.rows) if kind == "task" and i in att]
 
     def __call__(self, t, q, v, sel: OutputSelection, ref: Reference, dt: float = 0.0):
         m = self.model
@@ -62,18 +80,24 @@ class MB2Controller(TaskSpaceController):
         e, e_dot = tracking_errors(sel, y, y_dot, ref)
         self._integral += e * dt
         u_aux = self.kp * e + self.kd * e_dot + self.ki * self._integral + ref.y_ddot
-        if not m.planar:
-            att_rows = [k for k, (kind, i) in enumerate(sel.rows) if kind == "task"
-                        and i in m.task_row_index["spacecraft_attitude"]]
-            if att_rows:
-                if ref.attitude is None:
-                    raise ControlError("MB2 needs the desired spacecraft quaternion in the reference")
-                quat_des, omega_des, omega_dot_des = ref.attitude
+        att_rows = self._attitude_rows(sel)
+        if m.planar:
+            for k in att_rows:  # Eq. (37) about z: omega x omega_e = 0, R_e leaves z unchanged
                 u_w, eps_e, n_e = attitude_acceleration_command(
-                    q[3:7], v[nt:nt + nr], quat_des, omega_des, omega_dot_des,
-                    kp=float(self.kp[att_rows[0]]), kv=float(self.kd[att_rows[0]]))
-                u_aux[att_rows] = u_w
-                e[att_rows] = 2.0 * eps_e  # small-angle error vector, rad
+                    _planar_quat(y[k]), np.array([0.0, 0.0, y_dot[k]]), _planar_quat(ref.y[k]),
+                    np.array([0.0, 0.0, ref.y_dot[k]]), np.array([0.0, 0.0, ref.y_ddot[k]]),
+                    kp=float(self.kp[k]), kv=float(self.kd[k]))
+                u_aux[k] = u_w[2]
+                e[k] = -2.0 * eps_e[2]  # small-angle error, rad, sign of Eq. (27)
+        elif att_rows:
+            if ref.attitude is None:
+                raise ControlError("MB2 needs the desired spacecraft quaternion in the reference")
+            quat_des, omega_des, omega_dot_des = ref.attitude
+            u_w, eps_e, n_e = attitude_acceleration_command(
+                q[3:7], v[nt:nt + nr], quat_des, omega_des, omega_dot_des,
+                kp=float(self.kp[att_rows[0]]), kv=float(self.kd[att_rows[0]]))
+            u_aux[att_rows] = u_w
+            e[att_rows] = -2.0 * eps_e  # small-angle error vector, rad, sign of Eq. (27)
         try:
             v_dot = np.linalg.solve(J, u_aux - bias)
         except np.linalg.LinAlgError:

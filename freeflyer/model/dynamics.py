@@ -364,8 +364,9 @@ def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.
 
     # Task-space rows for the controllers: P&M Eq. (20)-(21) in q_delta (MB1, TJ) and
     # Eq. (29)-(30) in v (MB2).  Row order: spacecraft CM position (nt), spacecraft
-    # attitude (nr), each end-effector position (nt), and, planar only, each appendage's
-    # tip attitude (1).  Joint-space rows are identity rows and need no function.
+    # attitude (nr), each end-effector position (nt), and per appendage, planar: its tip
+    # attitude (1); spatial: its pointing (2, azimuth and elevation of the last link's x
+    # axis, :func:`_pointing_angles`).  Joint-space rows are identity rows and need no function.
     def pad(vec):
         return ca.vertcat(vec, 0) if lay.planar else vec
 
@@ -376,6 +377,8 @@ def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.
         rows += [(rc + R @ Sd(r))[:nt] for r in kin.r_ee]
         if lay.planar:
             rows += [_tip_angle(desc, app_i, qd[2], theta_d) for app_i in range(len(desc.appendages))]
+        else:
+            rows += [_pointing_angles(R @ Sd(kin.R_0b[b])[:, 0]) for b in kin.ee_body]
         return ca.vertcat(*rows)
 
     y_delta = task_rows_delta()
@@ -389,6 +392,10 @@ def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.
     vel_rows += [r_cm_dot3[:nt] + S(T0 @ core._point_velocity(r))[:nt] for r in kin.r_ee]
     if lay.planar:
         vel_rows += [omega + sum((theta_dot[j] for j in kin.chain[b]), 0) for b in kin.ee_body]
+    else:  # pointing rates: d/dt of the same angles, through q_dot(q, v) (quaternion rate)
+        for b in kin.ee_body:
+            angles = _pointing_angles(T0 @ S(kin.R_0b[b])[:, 0])
+            vel_rows.append(ca.jacobian(angles, q) @ q_dot)
     y_dot_v = ca.vertcat(*vel_rows)
     J_v = ca.jacobian(y_dot_v, v)
     f["task_jacobian_velocity"] = Function("task_jacobian_velocity", [q], [J_v])
@@ -401,3 +408,13 @@ def _tip_angle(desc: RobotDescription, app_index: int, theta0, theta):
     start = sum(len(a.links) for a in desc.appendages[:app_index])
     app = desc.appendages[app_index]
     return theta0 + float(app.mount_rpy[2]) + sum((theta[start + k] for k in range(len(app.links))), 0)
+
+
+def _pointing_angles(b_I):
+    """Pointing of a boresight unit vector ``b_I`` (3,) inertial: (azimuth, elevation), rad.
+
+    ``az = atan2(b_y, b_x)``, ``el = atan2(b_z, hypot(b_x, b_y))``. Two coordinates for the
+    two DOF of a pan/tilt antenna (the 2-row counterpart of an end-effector attitude in Eq. 20);
+    singular only for a boresight along inertial +-z, which the maneuvers avoid.
+    """
+    return ca.vertcat(ca.atan2(b_I[1], b_I[0]), ca.atan2(b_I[2], ca.sqrt(b_I[0] ** 2 + b_I[1] ** 2)))

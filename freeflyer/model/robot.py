@@ -346,17 +346,18 @@ class Robot:
     def task_row_index(self) -> dict[str, list[int]]:
         """Rows of :meth:`task_rows_euler` / :meth:`task_jacobian_velocity` by name:
         ``spacecraft_position``, ``spacecraft_attitude``, ``<ee>_position`` and, planar,
-        ``<appendage>_attitude``."""
+        ``<appendage>_attitude`` (1 row), spatial, ``<appendage>_pointing`` (2 rows: azimuth and
+        elevation of the appendage's last-link x axis, inertial)."""
         nt, nr = self.layout.n_trans, self.layout.n_rot
         index = {"spacecraft_position": list(range(nt)), "spacecraft_attitude": list(range(nt, nt + nr))}
         k = nt + nr
         for ee in self.end_effector_names:
             index[f"{ee}_position"] = list(range(k, k + nt))
             k += nt
-        if self.planar:
-            for app in self.description.appendages:
-                index[f"{app.name}_attitude"] = [k]
-                k += 1
+        for app in self.description.appendages:  # planar: tip attitude; spatial: pointing (az, el)
+            width = 1 if self.planar else 2
+            index[f"{app.name}_{'attitude' if self.planar else 'pointing'}"] = list(range(k, k + width))
+            k += width
         return index
 
     def task_rows_euler(self, q_delta) -> np.ndarray:

@@ -30,6 +30,7 @@ __all__ = [
     "np_matrix_to_quat",
     "np_quat_to_matrix",
     "np_matrix_to_euler",
+    "np_matrix_to_euler_near",
 ]
 
 
@@ -151,6 +152,27 @@ def np_matrix_to_euler(R) -> np.ndarray:
     alpha = np.arctan2(R[2, 1], R[2, 2])
     gamma = np.arctan2(R[1, 0], R[0, 0])
     return np.array([alpha, beta, gamma])
+
+
+def np_matrix_to_euler_near(R, delta_ref) -> np.ndarray:
+    """The Euler angles of ``R`` closest to ``delta_ref`` (3,): a continued Euler-angle history.
+
+    Every rotation has two triples, ``(a, b, g)`` and ``(a + pi, pi - b, g + pi)``, each defined up
+    to multiples of 2 pi per angle; :func:`np_matrix_to_euler` returns the one with ``|b| <= pi/2``.
+    Taking, of both, the 2-pi shift nearest to the previous triple lets beta pass through +-90 deg
+    instead of reflecting there -- what an Euler-angle controller integrating its own angles meets
+    (P&M Fig. 2). At ``cos(beta) = 0`` only ``a -+ g`` is defined, so near it the nearest triple
+    jumps with the noise in ``R``: the representational singularity itself.
+    """
+    ref = np.asarray(delta_ref, dtype=float)
+    a, b, g = np_matrix_to_euler(R)
+    best, best_d = None, np.inf
+    for cand in (np.array([a, b, g]), np.array([a + np.pi, np.pi - b, g + np.pi])):
+        cand = cand + 2 * np.pi * np.round((ref - cand) / (2 * np.pi))
+        d = float(np.abs(cand - ref).max())
+        if d < best_d:
+            best, best_d = cand, d
+    return best
 
 
 def np_quat_to_matrix(quat) -> np.ndarray:

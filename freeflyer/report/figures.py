@@ -87,26 +87,40 @@ def _col(run, name):
 
 # ----------------------------------------------------------------------------- P&M
 def fig_pm2_singularity(df, extras=None) -> Figure:
-    """P&M Fig. 2: spacecraft attitude error through the Euler-angle singularity, MB1 vs MB2."""
+    """P&M Fig. 2 on pm_spatial_2arm: (a) attitude error of MB1 and MB2, (b) actual pitch beta of
+    both (continued Euler angles) and the desired beta, (c) the condition number of S0(delta)."""
     runs = {c: select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "P&M Fig. 2")
             for c in ("mb1", "mb2")}
-    fig, (ax, axb) = new_figure("pm_fig2", "P&M Fig. 2 — attitude error through the Euler-angle singularity "
-                                "(β = 90° at t = 4.75 s)", 2, 1, size=(7.0, 5.0), sharex=True)
+    fig, (ax, axb, axc) = new_figure("pm_fig2", "P&M Fig. 2 — attitude error through the Euler-angle singularity "
+                                     "(β = 90° at t = 4.75 s), pm_spatial_2arm", 3, 1, size=(7.0, 7.0), sharex=True)
+    styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--")}
     for c, run in runs.items():
-        ax.plot(_t(run), _col(run, "sc_att_err") * DEG, label=_tag(run, CTRL_LABEL[c]))
-    for a in (ax, axb):
+        ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, CTRL_LABEL[c]),
+                    **styles[c])
+        axb.plot(_t(run), _col(run, "beta") * DEG, label=f"{_tag(run, CTRL_LABEL[c])}: β actual", **styles[c])
+        axc.semilogy(_t(run), _col(run, "S0_cond"), label=_tag(run, CTRL_LABEL[c]), **styles[c])
+        if run.attrs.get("status", "ok") != "ok":  # where the run stopped
+            t_end = float(_t(run)[-1])
+            for a in (ax, axb, axc):
+                a.axvline(t_end, color=styles[c]["color"], ls="-.", lw=0.8, label="_stop")
+    for a in (ax, axb, axc):
         a.axvline(4.75, color="0.5", ls=":", lw=1.0, label="_singularity")
     ax.set_ylabel("attitude error (deg)")
-    ax.set_title("(a) spacecraft attitude error angle", fontsize=9)
-    ax.legend()
-    run = runs["mb1"]
-    if "beta_des" in run.columns:
-        axb.plot(_t(run), _col(run, "beta_des") * DEG, color="k", label="β desired")
+    ax.set_title("(a) spacecraft attitude error angle (log scale)", fontsize=9)
+    ax.legend(fontsize=8)
+    run = runs["mb2"]
+    axb.plot(_t(run), _col(run, "beta_des") * DEG, color="k", lw=0.8, ls=":", label="β desired")
     axb.axhline(90.0, color="r", ls="--", lw=0.8, label="_beta 90")
     axb.set_ylabel("pitch β (deg)")
-    axb.set_xlabel("t (s)")
-    axb.set_title("(b) desired pitch angle (T0 = Rz(γ) Ry(β) Rx(α))", fontsize=9)
-    axb.legend()
+    axb.set_title("(b) pitch angle, actual and desired (T0 = Rz(γ) Ry(β) Rx(α))", fontsize=9)
+    axb.legend(fontsize=8)
+    from freeflyer.control.mb1 import S0_COND_LIMIT
+
+    axc.axhline(S0_COND_LIMIT, color="r", ls="--", lw=0.8, label="MB1 limit")
+    axc.set_ylabel("cond S0(δ) (-)")
+    axc.set_xlabel("t (s)")
+    axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude", fontsize=9)
+    axc.legend(fontsize=8)
     return fig
 
 

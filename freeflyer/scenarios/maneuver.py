@@ -195,7 +195,9 @@ def build_scenario(plant, cfg: Mapping[str, Any]):
     sc, p = cfg["scenario"], cfg["planner"]
     if sc["kind"] == "slew":
         return AttitudeSlewScenario(plant, SlewSettings(delta0_deg=tuple(sc["delta0_deg"]),
-                                                        deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"])))
+                                                        deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"]),
+                                                        arms=tuple(sc.get("arms") or ()),
+                                                        pointing=tuple(sc.get("pointing") or ())))
     settings = CaptureSettings(
         x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
         omega0=float(sc["omega0"]), t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),
