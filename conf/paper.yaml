@@ -7,7 +7,8 @@ workers: null                 # processes; null = one per core
 study: conf/experiment/uncertainty_study.yaml   # its hydra.sweeper.params define the Monte-Carlo sweep
 study_seeds: 10               # seeds per (controller, level) in the main job (the CLI study uses 20)
 table1_arms: [1, 2, 3, 4, 5]  # planar robots with 1..5 two-link arms: N = 5..13 DOF
-robots: [pm_planar_3arm, uy_3dof]   # dynamics self-check
+table1_spatial_arms: [1, 2, 3] # spatial robots with 1..3 three-DOF arms: N = 9, 12, 15 DOF (operation counts only)
+robots: [pm_planar_3arm, pm_spatial_2arm, uy_3dof]   # dynamics self-check
 seed: 0
 runs:
   # P&M §IV: MB1 / TJ / MB2 with 10 % model error (Fig. 4, 7)
@@ -18,9 +19,16 @@ runs:
   - [scenario=pm_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0, planner.grasp_misalignment_deg=5]
   # Fig. 6: a2 = a1 against a2 = 0.2 a1 (the first run above)
   - [scenario=pm_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0, planner.decel_ratio=1.0]
-  # Fig. 2: through the Euler-angle singularity
+  # Fig. 2: through the Euler-angle singularity, on pm_spatial_2arm (arms and antenna active)
   - [scenario=pm_3d_singularity, controller=mb1]
   - [scenario=pm_3d_singularity, controller=mb2]
+  # P&M in three dimensions: pm_spatial_2arm chasing and capturing a tumbling target, 10 % model
+  # error as Fig. 7, and MB1 / MB2 with an exact model
+  - [scenario=pm_spatial_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_spatial_capture, controller=mb2, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_spatial_capture, controller=tj, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_spatial_capture, controller=mb1]
+  - [scenario=pm_spatial_capture, controller=mb2]
   # U&Y §IV: A1, A2, B, C1, C2
   - [scenario=uy_deploy]
   - [scenario=uy_cyclic]

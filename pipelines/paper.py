@@ -86,7 +86,7 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
 @hydra.main(version_base="1.3", config_path="../conf", config_name="paper")
 def main(cfg: DictConfig) -> None:
     import freeflyer
-    from freeflyer.control.costs import controller_cost_table
+    from freeflyer.control.costs import controller_cost_table, operation_count_table
     from freeflyer.control.free_floating import jstar_fixed_base_gap
     from freeflyer.results.writer import write_json_atomic
     from freeflyer.model.selfcheck import dynamics_self_check
@@ -113,7 +113,9 @@ def main(cfg: DictConfig) -> None:
     write_json_atomic(runs_dir / "jstar_convergence.json",
                 {"robot": "uy_3dof", "scales": scales,
                  "gaps": jstar_fixed_base_gap(uy, uy.home_configuration(), "hand", scales)})
-    write_json_atomic(runs_dir / "table1.json", {"rows": controller_cost_table(tuple(cfg.table1_arms))})
+    write_json_atomic(runs_dir / "table1.json", {  # operation counts (Table I's measure) and wall time (secondary)
+        "rows": controller_cost_table(tuple(cfg.table1_arms)),
+        "operations": operation_count_table(tuple(cfg.table1_arms), tuple(cfg.table1_spatial_arms))})
 
     try:
         from freeflyer.report import render_report

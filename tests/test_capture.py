@@ -191,3 +191,22 @@ def test_planar_mb2_almost_identical_to_mb1():
     e1, e2 = runs["mb1"].ee_pos_err_arm1_ee.to_numpy(), runs["mb2"].ee_pos_err_arm1_ee.to_numpy()
     d = np.abs(e1 - e2).max()
     assert 0.0 < d <= 0.01 * e1.max()
+
+
+@pytest.mark.parametrize("controller", ["mb1", "mb2"])
+def test_spatial_capture_exact_model_tracks(controller):
+    """pm_spatial_capture (pm_spatial_2arm, 14 outputs) with an exact model: both arms switch to
+    task space and reach their grasp points on the tumbling target; peak EE error <= 1e-4 m
+    (1e-4: the jump of the commanded acceleration where a quintic starts, under the 100 Hz hold)."""
+    frame, info = run_maneuver(_cfg(["scenario=pm_spatial_capture", f"controller={controller}", "sim.t_final=13"]))
+    assert info["status"] == "ok", info
+    assert set(info["capture_start"]) == {"arm1", "arm2"} and max(info["capture_start"].values()) < 12.0
+    for col in ("ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"):
+        assert frame[col].max() <= 1e-4
+    assert frame.pointing_err_antenna.max() < 1e-3 and frame.sc_att_err.max() < 1e-3
+    for col in ("t", "phase", "q_arm1_joint1", "v_arm1_joint1", "u_arm1_joint1", "n_saturated", "sc_att_err",
+                "ee_pos_err_antenna_tip", "target_x", "target_y", "target_z"):
+        assert col in frame.columns
+    # the arms really moved in 3-D: arm 1's shoulder yaw and pitch both changed in the capture
+    cap = frame[frame.phase == "capture"]
+    assert np.ptp(cap.q_arm1_joint1) > 0.01 and np.ptp(cap.q_arm1_joint2) > 0.01

@@ -11,3 +11,9 @@ gains_by_scenario:
   pm_3d_singularity:
     kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
     kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
+  # pm_spatial_capture (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz | joints,
+  # arm2 xyz | joints, antenna azimuth, elevation): §IV.2's gains extended per axis -- position 70,
+  # attitude and arms 100, antenna 70 (as delta^(3)); kd 15 throughout.
+  pm_spatial_capture:
+    kp: [70, 70, 70, 100, 100, 100, 100, 100, 100, 100, 100, 100, 70, 70]
+    kd: [15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15]

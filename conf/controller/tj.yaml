@@ -10,3 +10,8 @@ gains_by_scenario:
   pm_3d_singularity:
     kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
     kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
+  # pm_spatial_capture (pm_spatial_2arm, 14 outputs as MB1's): §IV.2's TJ gains extended per axis --
+  # position 100 / 150, attitude, arms and antenna 80 / 100.
+  pm_spatial_capture:
+    kp: [100, 100, 100, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80]
+    kd: [150, 150, 150, 100, 100, 100, 100, 100, 100, 100, 100, 100, 100, 100]

@@ -20,7 +20,7 @@ import numpy as np
 from freeflyer.control.common import OutputSelection, Reference, wrap_angle
 from freeflyer.planning.chase import PlanningError, QuinticSegment, first_time_in_reach, plan_chase
 
-__all__ = ["CaptureSettings", "CaptureScenario"]
+__all__ = ["CaptureSettings", "CaptureScenario", "SpatialCaptureSettings", "SpatialCaptureScenario"]
 
 
 @dataclass(frozen=True)
@@ -251,4 +251,240 @@ class CaptureScenario:
             out[f"ee_pos_err_{app.end_effector}"] = float(np.linalg.norm(desired - actual))
         p_obj = self.target_position(t)
         out["target_x"], out["target_y"] = float(p_obj[0]), float(p_obj[1])
+        return out
+
+
+# ----------------------------------------------------------------------------- spatial
+@dataclass(frozen=True)
+class SpatialCaptureSettings:
+    """pm_spatial_capture: P&M §IV in three dimensions (values of conf/scenario/pm_spatial_capture.yaml).
+
+    The paper's chase-and-capture is planar; each spatial value not in it is ours, stated in the
+    scenario YAML. Units SI, angles in rad unless ``_deg``.
+    """
+
+    x_obj0_B: tuple = (3.0, 4.0, 0.5)      # m, target relative to the spacecraft, initial spacecraft frame
+    v_obj0_B: tuple = (0.05, 0.1, 0.02)    # m/s, target velocity relative to the spacecraft
+    v0_B: tuple = (0.01, 0.01, 0.0)        # m/s, spacecraft initial velocity, spacecraft frame
+    omega0: float = 0.001                  # rad/s, spacecraft initial rate about its z axis
+    target_omega: tuple = (0.01, 0.0, 0.02)  # rad/s, the target's (constant) tumbling rate, inertial
+    t_f: float = 15.0
+    a1: tuple = (0.2, 0.2, 0.2)            # m/s^2 per axis of the initial spacecraft frame
+    decel_ratio: float = 0.2
+    a1_rot: float = 0.05
+    decel_ratio_rot: float = 0.5
+    rot_time_fraction: float = 0.7
+    standoff: float = 1.0
+    grasp_half_width: float = 0.1          # m, grasp points either side of the target centre, target-fixed
+    reach_margin: float = 0.95
+    capture_arms: tuple = ("arm1", "arm2")
+    pointing_appendage: str = "antenna"
+
+
+def _skew(w):
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+class SpatialCaptureScenario:
+    """References for a spatial chase-and-capture run (6n+6-style outputs on pm_spatial_2arm).
+
+    Chase: the spacecraft position follows the per-axis parabolic profiles of Eq. (40)-(43) in the
+    initial spacecraft frame (three axes); the attitude turns about the body z axis on its own
+    parabolic profile to put the body +y axis (the arms' symmetry axis) along the target's
+    horizontal direction of motion (the symmetric grasp of §IV.2, about one eigen-axis); arms braked
+    at home in joint space. Capture: an arm whose grasp point at t_f has entered its fixed-base
+    reachable workspace follows a quintic in task space to that point, arriving at t_f with the
+    grasp point's velocity, then moves with it. The target drifts and tumbles at a constant rate,
+    so the two grasp points (``grasp_half_width`` either side of its centre along its own x axis)
+    rotate with it. The antenna holds its boresight inertially fixed (azimuth, elevation) throughout.
+    """
+
+    def __init__(self, plant, settings: SpatialCaptureSettings):
+        from freeflyer.model.rotations import np_matrix_to_euler, np_quat_to_matrix
+
+        if plant.planar:
+            raise ValueError("scenario: pm_spatial_capture needs a spatial robot")
+        self.robot = plant
+        self.s = s = settings
+        d = plant.description
+        names = [a.name for a in d.appendages]
+        for name in (*s.capture_arms, s.pointing_appendage):
+            if name not in names:
+                raise ValueError(f"scenario.capture_arms: unknown appendage {name!r} (robot has {', '.join(names)})")
+        self._ee_of = dict(zip(names, plant.end_effector_names))
+        self.q0, self.v0 = self._initial_state()
+        self.T00 = np_quat_to_matrix(self.q0[3:7])
+        self.x0_I = plant.body_poses(self.q0)[plant.body_names[0]][0]
+        poses0 = plant.end_effector_poses(self.q0)
+        self._ee_home_B = {a: self.T00.T @ (poses0[ee][0] - self.x0_I) for a, ee in self._ee_of.items()}
+        x_obj0 = np.asarray(s.x_obj0_B, float)
+        v_rel = np.asarray(s.v_obj0_B, float)
+        v0_B = np.asarray(s.v0_B, float)
+        self.v_obj_I = self.T00 @ (v_rel + v0_B)  # Eq. (40): the target's inertial velocity
+        self.x_obj_I0 = self.x0_I + self.T00 @ x_obj0
+        self.w_obj = np.asarray(s.target_omega, float)
+        y0 = plant.task_rows_euler(plant.configuration_to_euler(self.q0))
+        self.pointing0 = y0[plant.task_row_index[f"{s.pointing_appendage}_pointing"]]
+        self._delta_prev = np_matrix_to_euler(self.T00)
+        v_B = self.T00.T @ self.v_obj_I
+        heading = float(np.arctan2(v_B[1], v_B[0]))
+        self.rot_angle = float(wrap_angle(heading - np.pi / 2))  # about body z: body +y along the motion
+        a1 = np.asarray(s.a1, float)
+        self.plan = plan_chase(self.x0_I, self.T00, v0_B, x_obj0, v_rel, s.t_f, a1, s.decel_ratio * a1, s.standoff,
+                               theta_f=self.rot_angle, a1_rot=s.a1_rot, a2_rot=s.decel_ratio_rot * s.a1_rot,
+                               omega0=s.omega0, omega_f=0.0, tf_rot=s.rot_time_fraction * s.t_f,
+                               rot_axis_B=(0.0, 0.0, 1.0))
+        self.segments: dict[str, QuinticSegment] = {}
+        self.t_switch, self.grasp_side = {}, {}
+        t_grid = np.linspace(0.0, s.t_f, 1501)
+        for sign, arm in zip((1.0, -1.0), s.capture_arms):
+            app = next(a for a in d.appendages if a.name == arm)
+            self.grasp_side[arm] = sign
+            reach = s.reach_margin * sum(np.linalg.norm(link.r - link.l) for link in app.links)
+            grasp_tf = self.grasp_point(arm, s.t_f)[0]
+
+            def shoulder(t, r0=app.r0):
+                return self.plan.evaluate(t)[0] + self.plan.attitude(t) @ r0
+
+            try:
+                self.t_switch[arm] = first_time_in_reach(shoulder, lambda t, g=grasp_tf: g, 0.0, reach, t_grid)
+            except PlanningError as exc:
+                raise PlanningError(f"{arm} can never reach its grasp point: {exc}") from None
+        self.replans: list[float] = []
+
+    # ------------------------------------------------------------------ target
+    def target_position(self, t):
+        return self.x_obj_I0 + self.v_obj_I * t
+
+    def target_velocity(self, t):
+        return self.v_obj_I.copy()
+
+    def target_attitude(self, t):
+        """Target-to-inertial rotation: identity at t = 0, turning at ``target_omega``."""
+        from freeflyer.model.rotations import np_rot_axis
+
+        w = np.linalg.norm(self.w_obj)
+        return np.eye(3) if w == 0 else np_rot_axis(self.w_obj / w, w * t)
+
+    def grasp_point(self, arm, t):
+        """Position, velocity, acceleration of ``arm``'s grasp point on the tumbling target."""
+        r = self.target_attitude(t) @ np.array([self.grasp_side[arm] * self.s.grasp_half_width, 0.0, 0.0])
+        w = self.w_obj
+        return (self.target_position(t) + r, self.v_obj_I + np.cross(w, r), np.cross(w, np.cross(w, r)))
+
+    # ------------------------------------------------------------------ setup
+    def _initial_state(self):
+        from freeflyer.model.rotations import np_quat_to_matrix
+
+        r = self.robot
+        q0 = r.home_configuration()
+        w = np.zeros(r.nv - 3)
+        w[:3] = np.array([0.0, 0.0, self.s.omega0])  # body rate omega0_B about z
+        J = r.task_jacobian_velocity(q0)[r.task_row_index["spacecraft_position"]]
+        v_sc_I = np_quat_to_matrix(q0[3:7]) @ np.asarray(self.s.v0_B, float)
+        return q0, np.concatenate([v_sc_I - J[:, 3:] @ w, w])
+
+    def initial_state(self):
+        return self.q0.copy(), self.v0.copy()
+
+    def phase_of(self, t) -> str:
+        return "capture" if any(t >= ts for ts in self.t_switch.values()) else "chase"
+
+    # --------------------------------------------------------------- reference
+    def desired_attitude(self, t):
+        """Euler angles (continued), their rates and accelerations, and the quaternion, body rate
+        and body angular acceleration (desired frame) of the planned attitude T0(0) Rz(theta(t))."""
+        from freeflyer.model.rotations import np_matrix_to_euler_near, np_matrix_to_quat
+
+        from freeflyer.scenarios.slew import _S0
+
+        th, w, a = self.plan.rotation.evaluate(t)
+        T = self.plan.attitude(t)
+        delta = np_matrix_to_euler_near(T, self._delta_prev)
+        k = np.array([0.0, 0.0, 1.0])
+        omega, omega_dot = k * float(w), k * float(a)   # fixed body axis: omega_dot = k theta_ddot
+        S0 = _S0(delta)
+        dd = np.linalg.solve(S0, omega)
+        h = 1e-6
+        S0_dot = (_S0(delta + h * dd) - _S0(delta - h * dd)) / (2 * h)
+        ddd = np.linalg.solve(S0, omega_dot - S0_dot @ dd)
+        return delta, dd, ddd, np_matrix_to_quat(T), omega, omega_dot
+
+    def reference(self, t, q, v):
+        r = self.robot
+        idx = r.task_row_index
+        pos, vel, acc = self.plan.evaluate(t)
+        delta, dd, ddd, quat, omega, omega_dot = self.desired_attitude(t)
+        self._delta_prev = delta
+        rows = [("task", i) for i in idx["spacecraft_position"] + idx["spacecraft_attitude"]]
+        angular = [False] * 3 + [True] * 3
+        labels = ["x0", "y0", "z0", "alpha", "beta", "gamma"]
+        y, yd, ydd = [pos, delta], [vel, dd], [acc, ddd]
+        for arm in self.s.capture_arms:
+            if t >= self.t_switch[arm]:
+                p, pv, pa = self._arm_reference(arm, t, q, v)
+                rows += [("task", i) for i in idx[f"{self._ee_of[arm]}_position"]]
+                angular += [False] * 3
+                labels += [f"{arm}_{c}" for c in "xyz"]
+                y.append(p); yd.append(pv); ydd.append(pa)
+            else:
+                joints = r.appendage_joint_indices(arm)
+                rows += [("joint", j) for j in joints]
+                angular += [True] * len(joints)
+                labels += [r.joint_names[j] for j in joints]
+                y.append(self.q0[7:][joints]); yd.append(np.zeros(len(joints))); ydd.append(np.zeros(len(joints)))
+        a = self.s.pointing_appendage
+        rows += [("task", i) for i in idx[f"{a}_pointing"]]
+        angular += [True, True]
+        labels += [f"{a}_azimuth", f"{a}_elevation"]
+        y.append(self.pointing0); yd.append(np.zeros(2)); ydd.append(np.zeros(2))
+        ref = Reference(np.concatenate(y), np.concatenate(yd), np.concatenate(ydd), attitude=(quat, omega, omega_dot))
+        return OutputSelection(tuple(rows), tuple(angular), tuple(labels)), ref, self.phase_of(t)
+
+    def _arm_reference(self, arm, t, q, v):
+        """The quintic to the grasp point (planned when the arm switches), then the grasp point itself."""
+        if t >= self.s.t_f:
+            return self.grasp_point(arm, t)
+        seg = self.segments.get(arm)
+        if seg is None:
+            r = self.robot
+            rows = r.task_row_index[f"{self._ee_of[arm]}_position"]
+            p0 = r.task_rows_euler(r.configuration_to_euler(q))[rows]
+            v0 = (r.task_jacobian_velocity(q) @ v)[rows]
+            pf, vf, af = self.grasp_point(arm, self.s.t_f)
+            seg = QuinticSegment(p0, v0, np.zeros(3), pf, vf, af, t, max(self.s.t_f, t + 1e-3))
+            self.segments[arm] = seg
+        return seg.evaluate(t)
+
+    # ----------------------------------------------------------------- samples
+    def sample(self, t, q, v, plant):
+        """Columns as pm_capture: ``ee_pos_err_<ee>`` (m; arms: to their reference, braked arms to
+        their home-joint position; the antenna tip to where its held pointing puts it), ``sc_att_err``
+        (rad), ``target_x/y/z`` (m); and ``pointing_err_<antenna>`` (rad)."""
+        from freeflyer.model.rotations import np_quat_to_matrix
+
+        _, _, _, quat, _, _ = self.desired_attitude(t)
+        R_err = np_quat_to_matrix(quat).T @ np_quat_to_matrix(q[3:7])
+        out = {"sc_att_err": float(np.arccos(np.clip((np.trace(R_err) - 1) / 2, -1.0, 1.0)))}
+        poses = plant.end_effector_poses(q)
+        p_sc = plant.body_poses(q)[plant.body_names[0]][0]
+        T0 = np_quat_to_matrix(q[3:7])
+        for app in plant.description.appendages:
+            ee = self._ee_of[app.name]
+            if app.name in self.s.capture_arms and (app.name in self.segments or t >= self.s.t_f):
+                desired = (self.grasp_point(app.name, t)[0] if t >= self.s.t_f
+                           else self.segments[app.name].evaluate(t)[0])
+                out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(desired - poses[ee][0]))
+            elif app.name == self.s.pointing_appendage:
+                b = poses[ee][1][:, 0]
+                az, el = self.pointing0
+                b_des = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+                ang = float(np.arccos(np.clip(b @ b_des, -1.0, 1.0)))
+                out[f"pointing_err_{app.name}"] = ang
+                # the dish tip's displacement about the tilt joint for that boresight error (chord)
+                out[f"ee_pos_err_{ee}"] = 2.0 * float(np.linalg.norm(app.links[-1].r - app.links[-1].l)) * np.sin(0.5 * ang)
+            else:  # braked at home: the home position relative to the spacecraft, carried with it
+                out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(p_sc + T0 @ self._ee_home_B[app.name] - poses[ee][0]))
+        p = self.target_position(t)
+        out["target_x"], out["target_y"], out["target_z"] = (float(c) for c in p)
         return out

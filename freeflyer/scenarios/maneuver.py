@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from freeflyer.scenarios.slew import AttitudeSlewScenario, SlewSettings
-from freeflyer.scenarios.capture import CaptureScenario, CaptureSettings
+from freeflyer.scenarios.capture import CaptureScenario, CaptureSettings, SpatialCaptureScenario, SpatialCaptureSettings
 from freeflyer.scenarios.closed_loop import run_closed_loop
 from freeflyer.control.mb1 import MB1Controller
 from freeflyer.control.mb2 import MB2Controller
@@ -198,6 +198,23 @@ def build_scenario(plant, cfg: Mapping[str, Any]):
                                                         deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"]),
                                                         arms=tuple(sc.get("arms") or ()),
                                                         pointing=tuple(sc.get("pointing") or ())))
+    if not plant.planar:
+        settings = SpatialCaptureSettings(
+            x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
+            omega0=float(sc["omega0"]), target_omega=tuple(sc.get("target_omega") or (0.0, 0.0, 0.0)),
+            t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),
+            a1_rot=float(p["a1_rot"]), decel_ratio_rot=float(p["decel_ratio_rot"]),
+            rot_time_fraction=float(p["rot_time_fraction"]), standoff=float(p["standoff"]),
+            grasp_half_width=float(p["grasp_half_width"]), reach_margin=float(p["reach_margin"]))
+        for key in ("x_obj0", "v_obj0", "v0"):
+            if len(sc[key]) != 3:
+                raise ValueError(f"scenario.{key}: a spatial capture needs 3 components (got {len(sc[key])})")
+        if len(p["a1"]) != 3:
+            raise ValueError(f"planner.a1: a spatial capture needs 3 components (got {len(p['a1'])})")
+        try:
+            return SpatialCaptureScenario(plant, settings)
+        except PlanningError as exc:
+            raise ValueError(f"planner: {exc}") from None
     settings = CaptureSettings(
         x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
         omega0=float(sc["omega0"]), t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),

@@ -1,0 +1,22 @@
+# @package _global_
+# P&M §IV in three dimensions: pm_spatial_2arm chases and captures, with both arms, a drifting and
+# slowly tumbling target (Eq. 40-43 per axis of the initial spacecraft frame, quintic capture,
+# antenna held inertially). The paper's values are planar; the out-of-plane components are ours:
+# a target 0.5 m above the spacecraft's x-y plane drifting up at 0.02 m/s (a 3-D chase, still
+# within the arms' reach at t_f), tumbling at 0.022 rad/s about an oblique axis (a "slow" tumble:
+# the grasp points, 0.1 m from its centre, move at 2 mm/s relative to it).
+defaults:
+  - override /robot: pm_spatial_2arm
+scenario:
+  name: pm_spatial_capture
+  kind: capture
+  robot: pm_spatial_2arm
+  duration: 20.0                 # s simulated: t_f plus 5 s, as pm_capture
+  t_f: 15.0                      # s, as §IV.2
+  x_obj0: [3.0, 4.0, 0.5]        # m, target relative to the spacecraft, spacecraft frame at t = 0 (x, y of §IV.2)
+  v_obj0: [0.05, 0.1, 0.02]      # m/s (x, y of §IV.2)
+  v0: [0.01, 0.01, 0.0]          # m/s, spacecraft initial velocity, spacecraft frame (x, y of §IV.2)
+  omega0: 0.001                  # rad/s, spacecraft initial rate about its z axis (§IV.2)
+  target_omega: [0.01, 0.0, 0.02]  # rad/s, inertial: the target's tumble
+planner:
+  a1: [0.2, 0.2, 0.2]            # m/s^2, §IV.2's in-plane value on all three axes
