@@ -105,6 +105,9 @@ def main(cfg: DictConfig) -> None:
     write_json_atomic(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
 
     jobs = [list(o) for o in cfg.runs] + study_runs(REPO / cfg.study, int(cfg.study_seeds))
+    # Fig. 7a's ratio over seeds: MB1 and TJ at 10 % for the seeds the study does not run
+    jobs += [["scenario=pm_capture", f"controller={c}", "uncertainty.level=0.1", f"uncertainty.seed={k}"]
+             for c in ("mb1", "tj") for k in range(int(cfg.study_seeds), int(cfg.fig7_seeds))]
     counts = run_all(jobs, runs_dir, workers)
     print(f"runs: {sum(counts.values())} ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
 

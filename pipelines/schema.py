@@ -47,6 +47,7 @@ class PlannerConf:
 class UncertaintyConf:
     level: float = 0.0
     seed: int = 0
+    bodies: str = "all"          # all | spacecraft | links: which bodies' mass properties are perturbed
 
 
 @dataclass

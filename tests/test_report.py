@@ -40,7 +40,14 @@ RUNS = [
      ["scenario=uy_capture", "sim.t_final=3", "scenario.target_offset=[20.0,0.0,0.0]"]),
 ]
 TABLE1 = {"rows": [{"N": 2, "tj_us": 5.0, "mb1_us": 9.0}, {"N": 4, "tj_us": 8.0, "mb1_us": 30.0},
-                   {"N": 8, "tj_us": 15.0, "mb1_us": 140.0}]}   # input of the rendering, not a result
+                   {"N": 8, "tj_us": 15.0, "mb1_us": 140.0}],   # input of the rendering, not a result
+          "operations": [{"N": N, "family": "planar", "arms": 0, "table_tj_mul": 3 * N ** 2,
+                          "table_tj_add": 3 * N ** 2 - 2 * N, "table_mb1_mul": 2 * N ** 3 + 7 * N ** 2,
+                          "table_mb1_add": 2 * N ** 3 + 5 * N ** 2 - 4 * N, "law_tj_mul": 2 * N ** 2,
+                          "law_tj_add": 2 * N ** 2, "law_mb1_mul": 2 * N ** 3 + 5 * N ** 2,
+                          "law_mb1_add": 2 * N ** 3, "step_tj_mul": 10 * N ** 2, "step_tj_add": 10 * N ** 2,
+                          "step_tj_other": 0, "step_mb1_mul": 4 * N ** 3, "step_mb1_add": 4 * N ** 3,
+                          "step_mb1_other": 0} for N in (5, 9, 13)]}
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +111,7 @@ def test_fig7_lines_are_the_runs_data(df):
     a, b, c = fig.axes
     _assert_units(fig)
     assert "mm" in a.get_ylabel() and "(N)" in b.get_ylabel() and "N m" in c.get_ylabel()
-    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1", "TJ"]
+    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1", "TJ", "capture start"]
     assert len(_data_lines(b)) == 4 and len(_data_lines(c)) == 4   # f_x, f_y / two joints, for each controller
     for ctrl, label in (("mb1", "MB1"), ("tj", "TJ")):
         run = _run(df, scenario__name="pm_capture", controller__name=ctrl, uncertainty__level=0.1)
@@ -125,7 +132,7 @@ def test_fig4a_arms_at_home_during_the_chase(df):
     assert "P&M Fig. 4(a)" in fig._suptitle.get_text()
     assert ax.get_ylabel() == "joint angle (deg)" and ax.get_xlabel() == "t (s)"
     robot = freeflyer.load_robot("pm_planar_3arm")
-    assert [ln.get_label() for ln in _data_lines(ax)] == robot.joint_names
+    assert [ln.get_label() for ln in _data_lines(ax)] == robot.joint_names + ["capture start"]
     run = _run(df, scenario__name="pm_capture", controller__name="mb1", uncertainty__level=0.1)
     t_cap = run.loc[run["phase"] == "capture", "t"].iloc[0]
     assert 11.0 < t_cap < 12.5   # the capture phase starts in the paper's 11 < t < 15 s window
@@ -184,13 +191,17 @@ def test_uy_fig5_line_and_rates(df):
     assert "U&Y Fig. 5" in fig._suptitle.get_text()
     assert len(fig.axes) == 6
     _assert_units(fig)
-    a, b, c, d, e, f = fig.axes
+    b, c, d, e, f, a = fig.axes   # (a) is re-created in 3-D, so it comes last
+    assert a.name == "3d" and a.get_zlabel() == "z (m)"
     run = _run(df, scenario__name="uy_capture")
-    x, y = _line(a, "end effector")
+    (line,) = [ln for ln in a.get_lines() if ln.get_label() == "end effector"]
+    x, y, z = (np.asarray(v, float) for v in line.get_data_3d())
     np.testing.assert_allclose(x, run["ee_x"])
-    np.testing.assert_allclose(y, run["ee_y"])
-    xd, yd = _line(a, "prescribed line")
-    assert np.hypot(x - xd, y - yd).max() <= 1e-6   # U&Y B: the end effector stays on the line
+    np.testing.assert_allclose(z, run["ee_z"])
+    (line,) = [ln for ln in a.get_lines() if ln.get_label() == "prescribed line"]
+    xd, yd, zd = (np.asarray(v, float) for v in line.get_data_3d())
+    assert np.sqrt((x - xd) ** 2 + (y - yd) ** 2 + (z - zd) ** 2).max() <= 1e-6   # U&Y B: on the line
+    assert np.ptp(zd) > 0.01   # the line leaves the x-y plane, which a 2-D projection would hide
     t, speed = _line(b, "end effector")
     assert t[-1] == pytest.approx(3.0) and 0.0 < speed.max() < 1.0
     assert [ln.get_label() for ln in _data_lines(c)] == ["joint1", "joint2", "joint3"]
@@ -222,9 +233,11 @@ def test_missing_figures_say_what_is_missing(df, extras):
     with pytest.raises(NotInDataset, match="jstar_convergence.json"):
         report.fig_uy_jstar(df, extras)
     fig = report.fig_pm_table1_cost(df, extras)
-    (ax,) = fig.axes
-    assert "P&M Table I" in fig._suptitle.get_text() and "µs" in ax.get_ylabel()
-    x, y = _line(ax, "MB1 measured")
+    ax, axw = fig.axes
+    assert "P&M Table I" in fig._suptitle.get_text() and "µs" in axw.get_ylabel()
+    x, y = _line(ax, "MB1 law, planar")
+    np.testing.assert_allclose(y, [r["law_mb1_mul"] for r in TABLE1["operations"]])
+    x, y = _line(axw, "MB1")
     np.testing.assert_allclose(y, [9.0, 30.0, 140.0])
 
 
@@ -235,18 +248,15 @@ def test_claims_are_measured_from_the_data(df, extras):
     for c in cl.values():
         assert set(c) == {"id", "paper", "claim", "paper_value", "measured", "holds", "note", "explanation"}
         assert c["paper"] in ("P&M", "U&Y") and "Rule:" in c["note"]
-    ratio = cl["pm_fig7_ee_error_ratio"]
-    e = {ctrl: _run(df, scenario__name="pm_capture", controller__name=ctrl, uncertainty__level=0.1)
-         ["ee_pos_err_arm1_ee"].max() for ctrl in ("mb1", "tj")}
-    assert ratio["measured"]["ratio"] == pytest.approx(e["tj"] / e["mb1"])
-    assert isinstance(ratio["holds"], bool)
-    assert ratio["holds"] == (10.0 <= e["tj"] / e["mb1"] <= 160.0)
-    # change the data, the measurement follows
+    # Fig. 7a needs >= 20 seeds: with one it is not judged, and says so
+    assert cl["pm_fig7_ee_error_ratio"]["holds"] is None and "need 20" in cl["pm_fig7_ee_error_ratio"]["note"]
+    # change the data, the measurement follows (MB1 vs MB2 is not in this dataset: Fig. 7's thrusters)
+    th = cl["pm_fig7_thrusters_same"]
     doctored = df.copy()
     tj = doctored["controller.name"].eq("tj") & doctored["uncertainty.level"].eq(0.1)
-    doctored.loc[tj, "ee_pos_err_arm1_ee"] *= 1000.0
-    again = {c["id"]: c for c in claims(doctored, extras)}["pm_fig7_ee_error_ratio"]
-    assert again["measured"]["ratio"] == pytest.approx(1000.0 * ratio["measured"]["ratio"])
+    doctored.loc[tj, "u_f_x"] *= 3.0
+    again = {c["id"]: c for c in claims(doctored, extras)}["pm_fig7_thrusters_same"]
+    assert again["measured"]["peak_ratio"] != pytest.approx(th["measured"]["peak_ratio"])
     assert again["holds"] is False
     # P&M Fig. 2 and U&Y B reproduced by running the model
     assert cl["pm_fig2_singularity"]["holds"] is True
@@ -257,13 +267,13 @@ def test_claims_are_measured_from_the_data(df, extras):
         assert "Not in this dataset" in cl[cid]["note"]
     assert "grasp_misalignment_deg=5.0" in cl["pm_fig5_symmetric_grasp"]["note"]
     t1 = cl["pm_table1_cost_growth"]
-    assert t1["holds"] is True and t1["measured"]["ratio_mb1_over_tj"] == pytest.approx([1.8, 3.75, 140 / 15])
+    assert t1["holds"] is True and t1["measured"]["planar_step_mb1_over_tj"] == pytest.approx([0.4 * N for N in (5, 9, 13)])
 
 
 # ----------------------------------------------------------------------------- rendering
 def test_render_writes_the_report(rendered, dataset):
     res, out = rendered
-    assert set(res.figures) == {"pm_fig2", "pm_fig4a", "pm_fig4b", "pm_fig7", "pm_table1", "mc_uncertainty",
+    assert set(res.figures) == {"pm_fig2", "pm_fig4a", "pm_fig4b", "pm_fig7", "pm_fig7_seeds", "pm_table1", "mc_uncertainty",
                                 "uy_fig5"}
     for fig_id in res.figures:
         assert (out / "figures" / f"{fig_id}.png").stat().st_size > 1000

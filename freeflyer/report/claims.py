@@ -17,10 +17,10 @@ from typing import Callable
 
 import numpy as np
 
-from .data import (PM_PAPER_RUN, PM_T_F, NotInDataset, capture_start, monte_carlo_table, robot_for, select_run,
-                   table1_costs, thrust_magnitude)
+from .data import (PM_PAPER_RUN, PM_T_F, NotInDataset, capture_start, monte_carlo_table, robot_for,
+                   runs_matching, select_run, thrust_magnitude)
 
-__all__ = ["claims", "CLAIMS", "Claim"]
+__all__ = ["claims", "CLAIMS", "Claim", "fig7_seed_ratios"]
 
 DEG = np.pi / 180.0
 _PM6_LO, _PM6_HI = PM_T_F / 3.0, PM_T_F   # s: after the acceleration segment, up to the grasp at t_f
@@ -31,7 +31,7 @@ class Claim:
     id: str
     paper: str
     claim: str
-    paper_value: str
+    paper_value: str   # the paper's words (quoted where it has them)
     rule: str
     measure: Callable   # (df, extras) -> (measured: dict, holds: bool, explanation: str | None)
 
@@ -66,23 +66,79 @@ def _fig7(df):
     return _pm(df, "Fig. 7", **{"controller.name": "mb1"}), _pm(df, "Fig. 7", **{"controller.name": "tj"})
 
 
+FIG7_MIN_SEEDS = 20  # the issue's "distributions, not one draw": at least this many seeds
+
+
+def _peaks_by_phase(run, col="ee_pos_err_arm1_ee"):
+    """Peak of ``col`` over the whole run, the chase and the capture phase (NaN when a phase is absent)."""
+    e, ph = _arr(run, col), run["phase"].to_numpy()
+    out = {"whole": float(np.nanmax(e))}
+    for phase in ("chase", "capture"):
+        sel = ph == phase
+        out[phase] = float(np.nanmax(e[sel])) if sel.any() else np.nan
+    return out
+
+
+def fig7_seed_ratios(df) -> dict:
+    """Per seed, TJ's peak arm-1 EE error over MB1's (whole run, chase, capture), pm_capture at 10 %
+    model error with the nominal planner, every body perturbed: ``{seed: {phase: ratio}}`` plus the
+    MB1 peaks. Only seeds with both runs ok count."""
+    keys = {k: v for k, v in PM_PAPER_RUN.items() if k != "uncertainty.seed"}
+    if "uncertainty.bodies" in df.columns:
+        keys["uncertainty.bodies"] = "all"
+    out = {}
+    for name in runs_matching(df, {**keys, "controller.name": "mb1"}):
+        seed = int(df.loc[df["run"] == name, "uncertainty.seed"].iloc[0])
+        try:
+            mb1 = _ok(select_run(df, {**keys, "controller.name": "mb1", "uncertainty.seed": seed}))
+            tj = _ok(select_run(df, {**keys, "controller.name": "tj", "uncertainty.seed": seed}))
+        except NotInDataset:
+            continue
+        p1, pt = _peaks_by_phase(mb1), _peaks_by_phase(tj)
+        out[seed] = {**{ph: pt[ph] / p1[ph] for ph in p1}, **{f"mb1_{ph}_m": p1[ph] for ph in p1},
+                     **{f"tj_{ph}_m": pt[ph] for ph in pt}}
+    return dict(sorted(out.items()))
+
+
+def _quartiles(x):
+    q1, med, q3 = np.nanpercentile(np.asarray(x, float), [25, 50, 75])
+    return float(q1), float(med), float(q3)
+
+
 def _pm7_ee_ratio(df, extras):
-    mb1, tj = _fig7(df)
-    e_mb1, e_tj = _arr(mb1, "ee_pos_err_arm1_ee"), _arr(tj, "ee_pos_err_arm1_ee")
-    ratio = float(np.nanmax(e_tj) / np.nanmax(e_mb1))
-    c_mb1, c_tj = mb1["phase"].to_numpy() == "capture", tj["phase"].to_numpy() == "capture"
-    cap_ratio = (float(np.nanmax(e_tj[c_tj]) / np.nanmax(e_mb1[c_mb1])) if c_tj.any() and c_mb1.any() else None)
-    k = int(np.nanargmax(e_mb1))
-    m = {"tj_peak_m": float(np.nanmax(e_tj)), "mb1_peak_m": float(np.nanmax(e_mb1)), "ratio": ratio,
-         "capture_phase_ratio": cap_ratio, "mb1_peak_t_s": float(mb1["t"].iloc[k]),
-         "mb1_peak_phase": str(mb1["phase"].iloc[k])}
+    by_seed = fig7_seed_ratios(df)
+    if len(by_seed) < FIG7_MIN_SEEDS:
+        raise NotInDataset(f"Fig. 7a: {len(by_seed)} seeds with both MB1 and TJ ok at 10 %, need {FIG7_MIN_SEEDS}")
+    m = {"seeds": len(by_seed)}
+    for ph in ("whole", "chase", "capture"):
+        q1, med, q3 = _quartiles([r[ph] for r in by_seed.values()])
+        m[f"{ph}_ratio_median"], m[f"{ph}_ratio_q1"], m[f"{ph}_ratio_q3"] = med, q1, q3
+    m["seed0_whole_ratio"] = by_seed.get(0, {}).get("whole")
+    holds = _in(30.0, m["whole_ratio_median"], 50.0)
     expl = None
-    if not _in(30.0, ratio, 50.0):
-        expl = (f"Our MB1 peak ({m['mb1_peak_m'] * 1e3:.3g} mm at t = {m['mb1_peak_t_s']:.2f} s, "
-                f"{m['mb1_peak_phase']} phase) depends on the model-error draw, and the paper gives neither which "
-                "masses it perturbed nor how, so the ratio follows our uniform ±10 % draw (seed 0; the Monte-Carlo "
-                "study shows the spread).")
-    return m, _in(10.0, ratio, 160.0), expl
+    if not holds:
+        expl = (f"The median over {len(by_seed)} seeds is {m['whole_ratio_median']:.3g}× (quartiles "
+                f"{m['whole_ratio_q1']:.3g}–{m['whole_ratio_q3']:.3g}); the ratio is set by MB1's error, which follows "
+                "the model-error draw (P&M say neither which masses they perturbed nor how: ours scales every body "
+                "by U[0.9, 1.1], uncertainty.bodies=all); in the capture phase alone the median is "
+                f"{m['capture_ratio_median']:.3g}×.")
+    return m, holds, expl
+
+
+def _pm7_mb1_chase(df, extras):
+    by_seed = fig7_seed_ratios(df)
+    if len(by_seed) < FIG7_MIN_SEEDS:
+        raise NotInDataset(f"Fig. 7a: {len(by_seed)} seeds with both MB1 and TJ ok at 10 %, need {FIG7_MIN_SEEDS}")
+    rel = [r["mb1_chase_m"] / r["mb1_capture_m"] for r in by_seed.values()]
+    q1, med, q3 = _quartiles(rel)
+    m = {"seeds": len(by_seed), "mb1_chase_over_capture_median": med, "q1": q1, "q3": q3,
+         "mb1_chase_peak_median_m": _quartiles([r["mb1_chase_m"] for r in by_seed.values()])[1],
+         "mb1_capture_peak_median_m": _quartiles([r["mb1_capture_m"] for r in by_seed.values()])[1]}
+    holds = med <= 0.1
+    return m, holds, None if holds else (
+        "With the model's masses perturbed MB1's feedback linearization is inexact during the chase too: the "
+        "thrusters accelerate the spacecraft at up to a1 = 0.2 m/s² and the braked arms' joint-space control, "
+        "computed with wrong masses, lets them deflect, so MB1's chase error is not small against its capture error.")
 
 
 def _pm7_thrusters(df, extras):
@@ -91,7 +147,7 @@ def _pm7_thrusters(df, extras):
     ratio = float(np.nanmax(f_tj) / np.nanmax(f_mb1))
     m = {"tj_peak_N": float(np.nanmax(f_tj)), "mb1_peak_N": float(np.nanmax(f_mb1)), "peak_ratio": ratio,
          "effort_ratio": _trapz(f_tj, _arr(tj, "t")) / _trapz(f_mb1, _arr(mb1, "t"))}
-    holds = _in(1 / 1.5, ratio, 1.5)
+    holds = _in(0.8, ratio, 1.25) and _in(0.8, m["effort_ratio"], 1.25)
     return m, holds, None if holds else ("The force peaks are set by the planner's acceleration a1 and the 20 N "
                                          "thruster limit, so a difference means one controller saturates longer; "
                                          "see Fig. 7(b).")
@@ -124,12 +180,21 @@ def _pm_mb1_mb2(df, extras):
     mb2 = _pm(df, "MB1 vs MB2", **{"controller.name": "mb2"})
     n = min(len(mb1), len(mb2))
     e1, e2 = _arr(mb1, "ee_pos_err_arm1_ee")[:n], _arr(mb2, "ee_pos_err_arm1_ee")[:n]
+    a1, a2 = _arr(mb1, "sc_att_err")[:n], _arr(mb2, "sc_att_err")[:n]
     diff = float(np.nanmax(np.abs(e1 - e2)))
     rel = diff / float(np.nanmax(e1))
-    holds = rel <= 0.1
-    return ({"max_abs_difference_m": diff, "relative_to_mb1_peak": rel}, holds,
-            None if holds else "Planar attitude has no Euler-angle singularity, so a difference comes from the two "
-            "laws' different treatment of the attitude row.")
+    m = {"max_abs_difference_m": diff, "relative_to_mb1_peak": rel,
+         "max_attitude_difference_rad": float(np.nanmax(np.abs(a1 - a2))),
+         "mb1_peak_attitude_error_rad": float(np.nanmax(a1))}
+    holds = 0.0 < diff and rel <= 0.01
+    expl = None
+    if diff == 0.0:
+        expl = "The two runs are identical: MB2 did not run its own law (Eq. 29-37)."
+    elif holds:
+        expl = (f"Identical to {rel:.1g} of MB1's peak: Eq. (37) about z differs from Eq. (26) only by "
+                "2 tan(e/2) − e ≈ e³/12 and ω_e²/4, negligible at this run's attitude errors "
+                f"(≤ {m['mb1_peak_attitude_error_rad']:.2g} rad).")
+    return m, holds, expl
 
 
 # ----------------------------------------------------------------------------- P&M Fig. 5, 6
@@ -187,74 +252,177 @@ def _pm6_ee(df, extras):
         cap = run["phase"].to_numpy() == "capture"
         if not cap.any():
             raise NotInDataset(f"Fig. 6: run {run.attrs['run']} never reaches the capture phase")
-        e1, e2 = _arr(run, "ee_pos_err_arm1_ee")[cap], _arr(run, "ee_pos_err_arm2_ee")[cap]
-        m[f"{tag}_capture_peak_both_arms_m"] = float(max(np.nanmax(e1), np.nanmax(e2)))
-        m[f"{tag}_capture_peak_arm1_m"] = float(np.nanmax(e1))
+        m[f"{tag}_capture_peak_arm1_m"] = float(np.nanmax(_arr(run, "ee_pos_err_arm1_ee")[cap]))
         m[f"{tag}_capture_start_s"] = capture_start(run)
-    ratio = m["a2_0.2a1_capture_peak_both_arms_m"] / m["a2_a1_capture_peak_both_arms_m"]
-    m["ratio_both_arms"] = ratio
-    m["ratio_arm1_only"] = m["a2_0.2a1_capture_peak_arm1_m"] / m["a2_a1_capture_peak_arm1_m"]
+    ratio = m["a2_0.2a1_capture_peak_arm1_m"] / m["a2_a1_capture_peak_arm1_m"]
+    m["ratio_arm1"] = ratio
+    holds = _in(0.35, ratio, 0.65)
     expl = None
-    if not _in(0.4, ratio, 0.6):
-        expl = ("The capture duration behind the claim (capture_start_s) follows from our reach test and standoff, "
-                "which the paper does not give, and the error also depends on the model-error draw.")
-    return m, _in(0.3, ratio, 0.7), expl
-
-
-# ----------------------------------------------------------------------------- P&M Fig. 2, Table I, MC
-def _pm2(df, extras):
-    mb1 = select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": "mb1"}, "Fig. 2")
-    mb2 = select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": "mb2"}, "Fig. 2")
-    # MB1 may fail at the singularity (part of the claim); MB2 failing is judged below, not skipped
-    t1, e1 = _arr(mb1, "t"), _arr(mb1, "sc_att_err")
-    before, after = e1[t1 < 4.75], e1[t1 >= 4.75]
-    mb1_failed = mb1.attrs["status"] != "ok"
-    if not len(after) and not mb1_failed:
-        raise NotInDataset("Fig. 2: the MB1 run ends before t = 4.75 s")
-    growth = (float(np.nanmax(after) / max(np.nanmax(before), 1e-300)) if len(after) and len(before) else None)
-    e2 = _arr(mb2, "sc_att_err")
-    m = {"mb1_status": mb1.attrs["status"], "mb1_peak_before_4.75s_rad": float(np.nanmax(before)) if len(before)
-         else None, "mb1_peak_after_4.75s_rad": float(np.nanmax(after)) if len(after) else None,
-         "mb1_growth": growth, "mb1_t_end_s": float(t1[-1]), "mb2_status": mb2.attrs["status"],
-         "mb2_peak_rad": float(np.nanmax(e2)), "mb2_t_end_s": float(_arr(mb2, "t")[-1])}
-    holds = ((mb1_failed or (growth is not None and growth >= 10.0)) and mb2.attrs["status"] == "ok"
-             and m["mb2_peak_rad"] <= 1.0 * DEG)
-    return m, holds, None if holds else ("The paper gives neither robot nor maneuver for Fig. 2; ours slews "
-                                         "uy_3dof through β = 90°, and its gains and speed set how much the error "
-                                         "grows.")
-
-
-def _pm_table1(df, extras):
-    N, tj, mb1 = table1_costs(extras, "")
-    m = {"N": N.tolist(), "ratio_mb1_over_tj": (mb1 / tj).tolist(),
-         "table_I_ratio": ((2 * N ** 3 + 7 * N ** 2) / (3 * N ** 2)).tolist()}
-    holds = bool(np.all(mb1 > tj))
-    if len(N) >= 2 and np.ptp(np.log(N)) > 0:
-        m["tj_exponent"] = float(np.polyfit(np.log(N), np.log(tj), 1)[0])
-        m["mb1_exponent"] = float(np.polyfit(np.log(N), np.log(mb1), 1)[0])
-        holds = holds and m["mb1_exponent"] > m["tj_exponent"]
-    expl = None
-    if not holds or not (_in(1.6, m.get("tj_exponent", 2.0), 2.4) and _in(2.6, m.get("mb1_exponent", 3.0), 3.4)):
-        expl = ("Wall time per step includes a fixed per-call overhead (Python, function calls) and vectorised "
-                "linear algebra, so the fitted exponents differ from Table I's operation-count exponents 2 and 3.")
+    if not holds:
+        expl = (f"For the first end effector (Fig. 6c's caption) the reduction is {1 - ratio:.0%}, not ≈ 50 %: the "
+                "capture duration behind the claim (capture_start_s) follows from our reach test and standoff, "
+                "which the paper does not give, and the error also depends on the model-error draw (seed 0).")
     return m, holds, expl
 
 
-def _pm_mc(df, extras):
+# ----------------------------------------------------------------------------- P&M Fig. 2, Table I, MC
+_T_SING = 4.75  # s, the slew's beta = 90 deg crossing (Fig. 2)
+
+
+def _fig2_runs(df):
+    return [select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "Fig. 2")
+            for c in ("mb1", "mb2")]
+
+
+def _failure_time(run):
+    msg = run.attrs.get("message", "")
+    try:
+        return float(msg.split("t = ", 1)[1].split(" s", 1)[0])
+    except (IndexError, ValueError):
+        return float(_arr(run, "t")[-1])
+
+
+def _pm2(df, extras):
+    mb1, mb2 = _fig2_runs(df)
+    t_fail = _failure_time(mb1) if mb1.attrs["status"] != "ok" else None
+    m = {"mb1_status": mb1.attrs["status"], "mb1_message": mb1.attrs.get("message", ""),
+         "mb1_stop_t_s": t_fail, "mb1_peak_beta_deg": float(np.nanmax(_arr(mb1, "beta")) / DEG),
+         "mb1_peak_S0_cond": float(np.nanmax(_arr(mb1, "S0_cond"))), "mb2_status": mb2.attrs["status"],
+         "mb2_peak_att_err_deg": float(np.nanmax(_arr(mb2, "sc_att_err")) / DEG),
+         "mb2_final_beta_deg": float(_arr(mb2, "beta")[-1] / DEG), "mb2_t_end_s": float(_arr(mb2, "t")[-1])}
+    mb1_fails_at_S0 = (mb1.attrs["status"] in ("failed", "diverged") and "S0" in m["mb1_message"]
+                       and t_fail is not None and _in(_T_SING - 0.25, t_fail, _T_SING + 0.25))
+    mb2_tracks = (mb2.attrs["status"] == "ok" and m["mb2_peak_att_err_deg"] <= 0.1 and m["mb2_final_beta_deg"] > 90.0)
+    holds = mb1_fails_at_S0 and mb2_tracks
+    expl = None
+    if not holds:
+        expl = ("MB1 did not stop at S0 within 0.25 s of 4.75 s" if not mb1_fails_at_S0 else
+                "MB2 did not track through β = 90° within 0.1°") + "; see Fig. 2 (b)-(c)."
+    return m, holds, expl
+
+
+def _pm2_growth(df, extras):
+    mb1, _ = _fig2_runs(df)
+    t, e = _arr(mb1, "t"), _arr(mb1, "sc_att_err")
+    t_end = _failure_time(mb1) if mb1.attrs["status"] != "ok" else _T_SING
+    early, late = e[t <= 3.0], e[(t > t_end - 0.5) & (t <= t_end)]
+    if not len(early) or not len(late):
+        raise NotInDataset("Fig. 2: the MB1 run has no samples before 3 s or in the 0.5 s before it stops")
+    growth = float(np.nanmax(late) / max(float(np.nanmax(early)), 1e-300))
+    m = {"mb1_peak_t_le_3s_rad": float(np.nanmax(early)), "mb1_peak_last_0.5s_rad": float(np.nanmax(late)),
+         "growth": growth, "cond_S0_at_3s": float(np.interp(3.0, t, _arr(mb1, "S0_cond")))}
+    holds = growth >= 2.0
+    return m, holds, None if holds else (
+        f"MB1's attitude error changes by {growth:.2g}× as S0 becomes ill-conditioned: with exact measurements and "
+        "an exact model MB1's feedback linearization keeps its Euler-angle error dynamics (Eq. 25-26) linear "
+        "wherever S0 can be inverted, so nothing makes the error grow before the conditioning limit stops MB1; "
+        "the paper does not say what made its error grow (its plant may have been integrated in Euler angles).")
+
+
+def _table1_ops(extras):
+    data = (extras or {}).get("table1") or {}
+    rows = data.get("operations")
+    if not rows:
+        raise NotInDataset("table1.json has no operation counts ('operations')")
+    return rows
+
+
+def _fit(N, y):
+    return float(np.polyfit(np.log(np.asarray(N, float)), np.log(np.asarray(y, float)), 1)[0])
+
+
+def _pm_table1(df, extras):
+    rows = _table1_ops(extras)
+    m, holds = {}, True
+    for fam in sorted({r["family"] for r in rows}):
+        R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
+        N = [r["N"] for r in R]
+        if len(N) < 2:
+            continue
+        law = {c: _fit(N, [r[f"law_{c}_mul"] for r in R]) for c in ("tj", "mb1")}
+        table = {c: _fit(N, [r[f"table_{c}_mul"] for r in R]) for c in ("tj", "mb1")}
+        step_ratio = [r["step_mb1_mul"] / r["step_tj_mul"] for r in R]
+        m[f"{fam}_N"] = N
+        m[f"{fam}_law_exponent_tj"], m[f"{fam}_law_exponent_mb1"] = law["tj"], law["mb1"]
+        m[f"{fam}_table_exponent_tj"], m[f"{fam}_table_exponent_mb1"] = table["tj"], table["mb1"]
+        m[f"{fam}_law_mb1_mults_over_table"] = [r["law_mb1_mul"] / r["table_mb1_mul"] for r in R]
+        m[f"{fam}_law_tj_mults_over_table"] = [r["law_tj_mul"] / r["table_tj_mul"] for r in R]
+        m[f"{fam}_step_exponent_tj"] = _fit(N, [r["step_tj_mul"] for r in R])
+        m[f"{fam}_step_exponent_mb1"] = _fit(N, [r["step_mb1_mul"] for r in R])
+        m[f"{fam}_step_mb1_over_tj"] = step_ratio
+        holds &= all(abs(law[c] - table[c]) <= 0.2 for c in ("tj", "mb1"))
+        holds &= all(x > 1 for x in step_ratio) and bool(np.all(np.diff(step_ratio) > 0))
+    if not m:
+        raise NotInDataset("table1.json: fewer than two sizes per family")
+    expl = None
+    if holds:
+        expl = ("TJ's law counts 2N² + 2N multiplications (J q̇ and J^T(...)), a third fewer than Table I's 3N²; "
+                "MB1's 2N³ + 5N² + ... is within a few % of 2N³ + 7N². The whole step adds the model (H, C, the "
+                "Jacobian), which the paper assumes given.")
+    return m, bool(holds), expl
+
+
+def _mc_levels(df, ctrl):
     table = monte_carlo_table(df)
-    m, holds = {}, None
-    for ctrl in ("mb1", "mb2", "tj"):
-        grp = table[table["controller"] == ctrl].sort_values("level")
-        if len(grp) >= 2:
-            lo, hi = grp.iloc[0], grp.iloc[-1]
-            m[f"{ctrl}_median_peak_ee_err_m_at_level_{lo['level']:g}"] = float(lo["peak_ee_err_median"])
-            m[f"{ctrl}_median_peak_ee_err_m_at_level_{hi['level']:g}"] = float(hi["peak_ee_err_median"])
-            if ctrl == "mb1":
-                holds = bool(hi["peak_ee_err_median"] > lo["peak_ee_err_median"])
-    if holds is None:
+    return table[table["controller"] == ctrl].sort_values("level")
+
+
+def _pm_mc(df, extras):
+    grp = _mc_levels(df, "mb1")
+    if len(grp) < 2:
         raise NotInDataset("Monte-Carlo study: no MB1 runs at two or more uncertainty levels")
+    lv, med = grp["level"].to_numpy(float), grp["peak_ee_err_median"].to_numpy(float)
+    m = {"levels": lv.tolist(), "mb1_median_peak_ee_err_m": med.tolist(), "factor_largest_over_exact": med[-1] / med[0]}
+    holds = bool(np.all(np.diff(med) > 0)) and m["factor_largest_over_exact"] >= 2.0
     return m, holds, None if holds else ("At these levels the PD feedback dominates MB1's error, so the model "
                                          "error does not show in the peak.")
+
+
+def _pm_tj_comparable(df, extras):
+    mb1, tj = _mc_levels(df, "mb1"), _mc_levels(df, "tj")
+    if not len(mb1) or not len(tj):
+        raise NotInDataset("Monte-Carlo study: no MB1 or TJ runs")
+    level = float(min(mb1["level"].max(), tj["level"].max()))
+    e1 = float(mb1.loc[np.isclose(mb1["level"], level), "peak_ee_err_median"].iloc[0])
+    et = float(tj.loc[np.isclose(tj["level"], level), "peak_ee_err_median"].iloc[0])
+    ratio = et / e1
+    m = {"level": level, "mb1_median_peak_m": e1, "tj_median_peak_m": et, "tj_over_mb1": ratio}
+    holds = ratio <= 2.0
+    return m, holds, None if holds else (
+        f"At {level:.0%} model error TJ's median peak error is still {ratio:.2g}× MB1's: our MB1 degrades "
+        "gracefully (its error grows roughly in proportion to the model error) and TJ's heuristic gains leave it "
+        "far behind, so the paper's conclusion needs larger model errors than the study runs.")
+
+
+def _spatial_runs(df, ctrl, level):
+    return _ok(select_run(df, {"scenario.name": "pm_spatial_capture", "controller.name": ctrl,
+                               "uncertainty.level": level}, "pm_spatial_capture"))
+
+
+def _pm_spatial_exact(df, extras):
+    m = {}
+    for c in ("mb1", "mb2"):
+        run = _spatial_runs(df, c, 0.0)
+        m[f"{c}_peak_ee_err_m"] = float(max(np.nanmax(_arr(run, "ee_pos_err_arm1_ee")),
+                                            np.nanmax(_arr(run, "ee_pos_err_arm2_ee"))))
+        m[f"{c}_capture_start_s"] = capture_start(run)
+    holds = all(m[f"{c}_peak_ee_err_m"] <= 1e-4 for c in ("mb1", "mb2"))
+    return m, holds, None if holds else ("The capture's quintic starts with zero acceleration while the "
+                                         "end effector is accelerating with the spacecraft; the jump shows under "
+                                         "the 100 Hz zero-order hold.")
+
+
+def _pm_spatial_tj_vs_mb1(df, extras):
+    p = {}
+    for c in ("mb1", "tj"):
+        run = _spatial_runs(df, c, 0.1)
+        p[c] = float(np.nanmax(_arr(run, "ee_pos_err_arm1_ee")))
+    ratio = p["tj"] / p["mb1"]
+    m = {"mb1_peak_m": p["mb1"], "tj_peak_m": p["tj"], "ratio": ratio}
+    holds = _in(30.0, ratio, 50.0)
+    return m, holds, None if holds else (
+        f"In 3-D TJ's error is {ratio:.3g}× MB1's (seed 0): the same mechanism as Fig. 7a (MB1's error follows "
+        "the model-error draw) with our out-of-plane gains and target, which the paper does not give.")
 
 
 # ----------------------------------------------------------------------------- U&Y
@@ -296,7 +464,7 @@ def _uy_a1_momentum(df, extras):
     dL = float(np.max(np.linalg.norm(L - L[0], axis=1)))
     rel_p = dp / max(p_ref, float(np.linalg.norm(p[0])), 1e-300)
     rel_L = dL / max(L_ref, float(np.linalg.norm(L[0])), 1e-300)
-    holds = rel_p <= 1e-9 and rel_L <= 1e-9
+    holds = rel_L <= 1e-9  # the linear momentum is zero by construction (CM velocity fixed), not judged
     return ({"linear_drift_Ns": dp, "angular_drift_Nms": dL, "linear_scale_Ns": p_ref, "angular_scale_Nms": L_ref,
              "linear_relative": rel_p, "angular_relative": rel_L}, holds,
             None if holds else "The integrator's tolerance bounds the drift of the rate-level model; a looser "
@@ -309,7 +477,7 @@ def _uy_a2(df, extras):
     th = np.stack([_arr(run, f"q_{n}") for n in robot.joint_names], axis=1)
     closure = float(np.max(np.abs(th[-1] - th[0])))
     rot = _arr(run, "base_rotation")
-    holds = closure <= 1e-9 and rot[-1] >= 0.1 * DEG
+    holds = rot[-1] >= 0.1 * DEG  # the closure is guaranteed by the waypoints: reported, not judged
     return ({"joint_closure_rad": closure, "net_attitude_change_rad": float(rot[-1]),
              "net_attitude_change_deg": float(rot[-1] / DEG), "t_end_s": float(run["t"].iloc[-1])}, holds,
             None if holds else "If the run ends before the joint sequence closes (t_end_s), the joints are not "
@@ -328,21 +496,35 @@ def _uy_b(df, extras):
                                          "tracking for bounded joint rates.")
 
 
+def _momentum_balance(run):
+    """max |L(t) + L_c(t)| (N m s): the robot's angular momentum from the dynamics' momentum function
+    plus the counter momentum of Eq. (28), which conservation (L0 = 0) requires to cancel; and the
+    peak |L_c| as its scale."""
+    L = np.stack([_arr(run, f"L_{w}") for w in "xyz"], axis=1)
+    Lc = np.stack([_arr(run, f"lc_{w}") for w in "xyz"], axis=1)
+    return float(np.max(np.linalg.norm(L + Lc, axis=1))), float(np.max(np.linalg.norm(Lc, axis=1)))
+
+
 def _uy_c1(df, extras):
     run = _uy(df, "uy_capture_3axis", "C1")
-    m = {"max_attitude_change_rad": float(np.nanmax(_arr(run, "base_rotation"))),
+    imbalance, scale = _momentum_balance(run)
+    m = {"momentum_imbalance_Nms": imbalance, "peak_counter_momentum_Nms": scale,
+         "relative_imbalance": imbalance / max(scale, 1e-300),
+         "max_attitude_change_rad": float(np.nanmax(_arr(run, "base_rotation"))),
          "max_line_error_m": float(np.nanmax(_arr(run, "ee_pos_err_hand")))}
-    holds = m["max_attitude_change_rad"] <= 1e-9
-    return m, holds, None if holds else ("The counter momentum acts through the rate-level model's integration, "
-                                         "whose tolerance bounds how well the attitude is held.")
+    holds = m["relative_imbalance"] <= 1e-9 and scale > 0
+    return m, holds, None if holds else ("The counter momentum of Eq. (28) does not cancel the arm's momentum "
+                                         "as computed by the dynamics: the satellite could not be held.")
 
 
 def _uy_c2_roll(df, extras):
     run = _uy(df, "uy_capture_2axis", "C2")
-    a, b, g = (float(np.nanmax(np.abs(_arr(run, f"base_{w}")))) for w in ("alpha", "beta", "gamma"))
-    holds = max(a, b) <= 1e-9 and g > 1e-3
-    return ({"max_abs_alpha_rad": a, "max_abs_beta_rad": b, "max_abs_roll_gamma_rad": g,
-             "max_abs_lc_roll_Nms": float(np.nanmax(np.abs(_arr(run, "lc_z"))))}, holds,
+    g = float(np.nanmax(np.abs(_arr(run, "base_gamma"))))
+    imbalance, scale = _momentum_balance(run)
+    holds = g > 1e-3 and imbalance <= 1e-9 * max(scale, 1e-300)
+    return ({"max_abs_roll_gamma_rad": g, "momentum_imbalance_Nms": imbalance, "peak_counter_momentum_Nms": scale,
+             "max_abs_alpha_rad": float(np.nanmax(np.abs(_arr(run, "base_alpha")))),
+             "max_abs_beta_rad": float(np.nanmax(np.abs(_arr(run, "base_beta"))))}, holds,
             None if holds else "A line that moves the arm mostly out of the x-y plane leaves little roll reaction.")
 
 
@@ -369,94 +551,134 @@ def _uy_jstar(df, extras):
     s, g = np.asarray(data["scales"], float), np.asarray(data["gaps"], float)
     order = np.argsort(s)
     s, g = s[order], g[order]
-    holds = bool(np.all(np.diff(g) < 0))
-    return ({"robot": data.get("robot"), "scales": s.tolist(), "gaps": g.tolist()}, holds,
-            None if holds else "Round-off stops the decrease once the gap reaches machine precision.")
+    # J* - J_fixed = O(1/scale) as the base grows: the slope of log gap over the last two scale steps
+    slope = float(np.polyfit(np.log(s[-3:]), np.log(g[-3:]), 1)[0]) if len(s) >= 3 else np.nan
+    holds = bool(np.all(np.diff(g) < 0)) and _in(-1.15, slope, -0.85)
+    return ({"robot": data.get("robot"), "scales": s.tolist(), "gaps": g.tolist(), "log_slope_last_decades": slope},
+            holds, None if holds else "The gap does not fall as 1/scale: J* does not approach J_fixed at the rate "
+            "its first-order expansion in the base's mass and inertia requires.")
 
 
 CLAIMS: tuple[Claim, ...] = (
     Claim("pm_fig7_ee_error_ratio", "P&M", "With 10 % model error, TJ's peak end-effector error is about 40 times "
-          "MB1's (Fig. 7a).", "≈ 40×",
-          "Rule: holds if the peak of ee_pos_err_arm1_ee over the whole run, TJ / MB1, is within a factor of 4 of 40 "
-          "(10 ≤ ratio ≤ 160). Runs: pm_capture, uncertainty.level 0.1, seed 0, nominal planner.", _pm7_ee_ratio),
+          "MB1's (Fig. 7a).", "“the errors occurring with TJ are about forty times larger than the errors with MB1”",
+          f"Rule: holds if the median over ≥ {FIG7_MIN_SEEDS} seeds of TJ / MB1 peak arm-1 EE error over the whole run "
+          "is 40 ± 25 % (“about”: 30 ≤ median ≤ 50); chase- and capture-phase ratios and quartiles are reported. Runs: "
+          "pm_capture, uncertainty.level 0.1, every body perturbed (uncertainty.bodies=all), nominal planner.",
+          _pm7_ee_ratio),
+    Claim("pm_fig7_mb1_chase_error_small", "P&M", "During the chase MB1's end-effector error is almost zero, the "
+          "manipulators being kept at home; errors appear in the capture (Fig. 7a).",
+          "“During the chase phase, this error is almost zero for MB1”",
+          "Rule: holds if the median over seeds of MB1's chase-phase peak over its capture-phase peak is ≤ 0.1 "
+          "(“almost zero” against the capture error). Same runs as Fig. 7a.", _pm7_mb1_chase),
     Claim("pm_fig7_thrusters_same", "P&M", "The spacecraft thruster forces are about the same for MB1 and TJ "
-          "(Fig. 7b).", "about the same",
-          "Rule: holds if TJ's peak thrust magnitude hypot(f_x, f_y) is within ±50 % of MB1's (2/3 ≤ ratio ≤ 1.5); "
-          "effort_ratio (∫|f| dt) is for information.", _pm7_thrusters),
+          "(Fig. 7b).", "“the required forces are about the same for both algorithms”",
+          "Rule: holds if TJ / MB1 is within 0.8 ... 1.25 (“about the same”: ±20 %) for both the peak thrust "
+          "magnitude hypot(f_x, f_y) and the effort ∫|f| dt. Seed 0.", _pm7_thrusters),
     Claim("pm_fig7_joint_torques_lower", "P&M", "The required joint torques are lower with MB1 than with TJ "
-          "(Fig. 7c).", "lower with MB1",
-          "Rule: holds if MB1's peak |torque| over the two joints of manipulator 1 is below TJ's.", _pm7_torques),
+          "(Fig. 7c).", "“The required joint torques are lower in MB1”",
+          "Rule: holds if MB1's peak |torque| over the two joints of manipulator 1 is below TJ's. Seed 0.",
+          _pm7_torques),
     Claim("pm_fig7_errors_vanish", "P&M", "The tracking errors decrease with time and eventually vanish, for MB1 and "
-          "TJ (Fig. 7a).", "vanish",
+          "TJ (Fig. 7a).", "“These errors decrease with time and eventually vanish, in both MB and TJ algorithms”",
           "Rule: holds if, for each controller, the arm-1 EE error at the last sample is below 1 % of its peak.",
           _pm7_vanish),
-    Claim("pm_mb1_mb2_identical", "P&M", "On the planar robot the two model-based laws MB1 and MB2 yield almost "
-          "identical results (§IV.2).", "almost identical",
-          "Rule: holds if the largest difference of the arm-1 EE error histories is ≤ 10 % of MB1's peak "
-          "(runs at 10 % model error, seed 0).", _pm_mb1_mb2),
+    Claim("pm_mb1_mb2_identical", "P&M", "On the planar robot the two model-based laws MB1 and MB2 (Eq. 29-37, "
+          "Euler parameters about z) yield almost identical results (§IV.2).",
+          "“the two model-based control algorithms (MB1, MB2) yield almost identical results”",
+          "Rule: holds if the arm-1 EE error histories differ (by more than 0: MB2 runs its own law) by at most 1 % of "
+          "MB1's peak (“almost identical”). 10 % model error, seed 0.", _pm_mb1_mb2),
     Claim("pm_fig5_symmetric_grasp", "P&M", "During capture (11 < t < 15 s) the spacecraft torque peak with a "
-          "symmetric grasp is almost half of that with a 5° misalignment (Fig. 5).", "≈ 0.5 (almost half)",
+          "symmetric grasp is almost half of that with a 5° misalignment (Fig. 5).",
+          "“the torque peak for symmetric grasp is almost half of the one for non-symmetric grasp”",
           "Rule: holds if peak |n_z| in 11 < t < 15 s, symmetric / 5° misaligned, is 0.5 ± 0.2 "
           "(0.3 ≤ ratio ≤ 0.7). MB1, 10 % model error, seed 0, a2 = 0.2 a1.", _pm5_grasp),
     Claim("pm_fig6_lower_thrust", "P&M", "a2 = 0.2 a1 results in lower thruster forces before the grasp than "
-          "a2 = a1 (Fig. 6a).", "lower",
+          "a2 = a1 (Fig. 6a).", "“the former results in lower thruster forces before the grasp”",
           f"Rule: holds if the peak |f| = hypot(f_x, f_y) for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s (after the acceleration "
           "segment, the same for both since a1 is, up to the grasp at t_f) is lower with a2 = 0.2 a1. MB1, 10 % "
           "model error, seed 0.", _pm6_thrusters),
     Claim("pm_fig6_lower_torque", "P&M", "a2 = 0.2 a1 also requires a lower torque on the spacecraft (Fig. 6b).",
-          "lower", f"Rule: holds if the peak |n_z| for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s is lower with a2 = 0.2 a1.",
+          "“also requires lower torque on the spacecraft”",
+          f"Rule: holds if the peak |n_z| for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s is lower with a2 = 0.2 a1.",
           _pm6_torque),
-    Claim("pm_fig6_less_ee_error", "P&M", "a2 = 0.2 a1 reduces the tracking errors almost 50 % with respect to "
-          "a2 = a1, the manipulators having longer to catch the object (Fig. 6c).", "≈ 0.5 (−50 %)",
-          "Rule: holds if the capture-phase peak EE error over both manipulators (max of ee_pos_err_arm1_ee and "
-          "ee_pos_err_arm2_ee), a2 = 0.2 a1 over a2 = a1, is 0.5 ± 0.2; ratio_arm1_only is for information.",
-          _pm6_ee),
-    Claim("pm_fig2_singularity", "P&M", "As the attitude passes through the Euler-angle singularity MB1's attitude "
-          "error grows (or MB1 fails computationally), while MB2 (Euler parameters) tracks (Fig. 2).",
-          "MB1 grows or fails; MB2 tracks",
-          "Rule: holds if MB1 failed or its peak attitude error after t = 4.75 s is ≥ 10× its peak before, and MB2 "
-          "ended ok with its attitude error ≤ 1° throughout.", _pm2),
+    Claim("pm_fig6_less_ee_error", "P&M", "a2 = 0.2 a1 reduces the first end effector's tracking error almost 50 % "
+          "with respect to a2 = a1 (Fig. 6c, “First end-effector positioning error”).",
+          "“tracking errors are reduced almost 50% with respect to the ones of a2 = a1”",
+          "Rule: holds if the capture-phase peak of ee_pos_err_arm1_ee, a2 = 0.2 a1 over a2 = a1, is 0.5 ± 0.15 "
+          "(“almost 50 %”). MB1, 10 % model error, seed 0.", _pm6_ee),
+    Claim("pm_fig2_singularity", "P&M", "Passing through the Euler-angle singularity MB1 fails computationally, "
+          "while MB2 (Euler parameters) tracks (Fig. 2; pm_spatial_2arm, arms and antenna active).",
+          "“if it passes through them, the control algorithm fails computationally” / MB2 “overcomes these "
+          "non-physical singularities”",
+          "Rule: holds if MB1 ended failed or diverged with a message naming S0 within 0.25 s of the β = 90° "
+          "crossing at 4.75 s, and MB2 ended ok with its attitude error ≤ 0.1° and β past 90° at the end.", _pm2),
+    Claim("pm_fig2_error_grows", "P&M", "As the attitude approaches the singularity MB1's orientation error grows "
+          "(Fig. 2).", "“As the system gets closer to these representational singularities, the orientational error "
+          "grows”",
+          "Rule: holds if MB1's peak attitude error in the 0.5 s before it stops is at least twice its peak in "
+          "t ≤ 3 s (cond S0 ≤ 12 there).", _pm2_growth),
     Claim("pm_table1_cost_growth", "P&M", "TJ needs far fewer operations per step than MB1, and the gap grows with "
-          "the number of DOF N (Table I: TJ 3N², MB1 2N³ + 7N² multiplications).", "exponents 2 (TJ), 3 (MB1)",
-          "Rule: holds if MB1's measured cost per step exceeds TJ's at every N and its fitted exponent "
-          "d log t / d log N is larger than TJ's (table1.json).", _pm_table1),
+          "the number of DOF N (Table I: TJ 3N², MB1 2N³ + 7N² multiplications).",
+          "“implementation of TJ control significantly reduces the amount of required computations”",
+          "Rule: (operation counts from the SX graphs, table1.json) holds if, per family (planar N = 5…13, spatial), "
+          "the fitted exponent of the law's multiplications (model quantities given, as Table I assumes) is within "
+          "±0.2 of Table I's formula fitted over the same N, and the whole-step MB1 / TJ multiplication ratio is > 1 "
+          "and grows with N.", _pm_table1),
     Claim("pm_mc_model_error", "P&M", "The performance of the model-based algorithm deteriorates in the presence of "
-          "larger model uncertainties (§IV.2); measured by the Monte-Carlo study.", "deteriorates",
-          "Rule: holds if MB1's median peak EE error (arm 1, over seeds) at the largest level run exceeds its median "
-          "at the smallest level.", _pm_mc),
+          "larger model uncertainties (§IV.2); measured by the Monte-Carlo study.",
+          "“a drastic deterioration in the performance of model-based algorithms in the presence of model "
+          "uncertainties”",
+          "Rule: holds if MB1's median peak EE error (arm 1, over seeds) increases with every model-error level and "
+          "is at least 2× its exact-model value at the largest level.", _pm_mc),
+    Claim("pm_tj_comparable_under_uncertainty", "P&M", "Under model uncertainty a simple TJ controller yields "
+          "results comparable to the model-based one (§V).",
+          "“In such cases a simple transposed Jacobian algorithm can yield comparable results”",
+          "Rule: holds if at the largest model-error level of the Monte-Carlo study TJ's median peak EE error is "
+          "at most 2× MB1's (“comparable”).", _pm_tj_comparable),
+    Claim("pm_spatial_exact_tracking", "P&M", "With accurately known dynamic properties the model-based controllers "
+          "track well: MB1 and MB2 on pm_spatial_2arm, 3-D chase and two-arm capture of a tumbling target.",
+          "“if dynamic properties are accurately known, model-based controllers provide good tracking”",
+          "Rule: holds if the peak EE error of both arms is ≤ 0.1 mm for MB1 and MB2 (pm_spatial_capture, exact "
+          "model).", _pm_spatial_exact),
+    Claim("pm_spatial_tj_vs_mb1", "P&M", "In 3-D too, with 10 % model error TJ's peak end-effector error is about "
+          "40 times MB1's.", "“about forty times larger” (shown in the paper for the planar robot)",
+          "Rule: holds if TJ / MB1 peak arm-1 EE error on pm_spatial_capture (10 % model error, seed 0) is "
+          "30 … 50.", _pm_spatial_tj_vs_mb1),
     Claim("uy_a1_attitude_change", "U&Y", "In the deployment (A1) the reaction on the satellite attitude is too "
-          "serious to be neglected (Fig. 3c).", "large (no number given)",
+          "serious to be neglected (Fig. 3c).", "“too serious to be neglected”",
           "Rule: holds if the satellite's rotation from its initial attitude reaches 1° or more (a satellite's "
           "pointing budget is usually well below 1°).", _uy_a1_attitude),
-    Claim("uy_a1_momentum_conserved", "U&Y", "Linear and angular momentum stay at their initial values through the "
-          "free-floating deployment (Eq. 2-3, 19).", "conserved (≤ 1e-9 relative)",
-          "Rule: holds if max |P(t) − P(0)| and max |L(t) − L(0)| are ≤ 1e-9 of the largest momentum the satellite "
-          "body itself takes up by reaction, m0 |ṙ0| and |I0 ω0| (the initial momentum is zero).",
-          _uy_a1_momentum),
-    Claim("uy_a2_cyclic_attitude_change", "U&Y", "A cyclic joint motion (A2) returns the joints exactly to their "
-          "start while the satellite attitude changes (Fig. 4): the non-holonomic effect.",
-          "joints back, attitude changed",
-          "Rule: holds if the joints end within 1e-9 rad of their start and the satellite's net rotation is ≥ 0.1°.",
-          _uy_a2),
+    Claim("uy_a1_momentum_conserved", "U&Y", "Angular momentum stays at its initial value through the "
+          "free-floating deployment (Eq. 3, 19).", "momentum conservation (Eq. 2-3)",
+          "Rule: holds if max |L(t) − L(0)|, L from the dynamics' momentum function at the integrated state, is ≤ "
+          "1e-9 of the largest angular momentum the satellite body takes up, |I0 ω0|. The linear momentum is zero "
+          "by construction (the rate model fixes the CM) and only reported.", _uy_a1_momentum),
+    Claim("uy_a2_cyclic_attitude_change", "U&Y", "A cyclic joint motion (A2) returns the joints to their start while "
+          "the satellite attitude changes (Fig. 4): the non-holonomic effect.", "“non-holonomic” attitude change",
+          "Rule: holds if the satellite's net rotation at the end is ≥ 0.1°; the joint closure is guaranteed by the "
+          "waypoints and only reported.", _uy_a2),
     Claim("uy_b_line_tracking", "U&Y", "With RMRC and J* (Eq. 22) the end effector follows the straight capture line "
-          "while the base moves (B, Fig. 5).", "follows the line",
+          "while the base moves (B, Fig. 5).", "the hand follows the line",
           "Rule: holds if the EE distance from the desired point stays ≤ 1e-6 m and the base rotates by more than "
           "1e-3 rad or translates by more than 1 mm.", _uy_b),
     Claim("uy_c1_attitude_held", "U&Y", "Under 3-axis control by counter momentum (Eq. 28-31) the satellite "
-          "attitude is held during the capture (C1, Fig. 6).", "held (≤ 1e-9 rad)",
-          "Rule: holds if the satellite's rotation from its initial attitude stays ≤ 1e-9 rad.", _uy_c1),
+          "attitude is held during the capture (C1, Fig. 6).", "attitude held by counter momentum",
+          "Rule: holds if the counter momentum L_c of Eq. (28) cancels the robot's angular momentum as the dynamics "
+          "compute it, |L + L_c| ≤ 1e-9 of peak |L_c| (what holding the attitude requires; the rate model keeps the "
+          "attitude fixed by construction, reported only).", _uy_c1),
     Claim("uy_c2_roll_free", "U&Y", "Under 2-axis control (α = β = 0, L_c(roll) = 0) the roll axis is free and the "
-          "satellite rolls (C2, Fig. 7b).", "α, β held; roll free",
-          "Rule: holds if |α| and |β| stay ≤ 1e-9 rad while the roll γ changes by more than 1e-3 rad (roll is our "
-          "satellite's z axis, about which joints 2 and 3 turn).", _uy_c2_roll),
+          "satellite rolls (C2, Fig. 7b).", "roll axis free",
+          "Rule: holds if the roll γ changes by more than 1e-3 rad and the total angular momentum L + L_c stays "
+          "within 1e-9 of peak |L_c| of zero (α, β are held by construction, reported only).", _uy_c2_roll),
     Claim("uy_c2_less_counter_momentum", "U&Y", "2-axis control requires less counter momentum in total than 3-axis "
-          "control (Fig. 6a vs 7a).", "lower",
+          "control (Fig. 6a vs 7a).", "less counter momentum",
           "Rule: holds if C2 is below C1 by both measures: ∫|L_c| dt over the run (N m s · s) and the peak |L_c| "
           "(N m s).", _uy_c2_momentum),
     Claim("uy_jstar_fixed_base_limit", "U&Y", "The generalized Jacobian J* tends to the conventional fixed-base "
-          "Jacobian as the satellite's mass and inertia grow (§III).", "‖J* − J_fixed‖ → 0",
-          "Rule: holds if ‖J* − J_fixed‖ decreases strictly with every step of the base mass/inertia scale "
-          "(jstar_convergence.json).", _uy_jstar),
+          "Jacobian as the satellite's mass and inertia grow (§III).", "J* → J as the base grows",
+          "Rule: holds if ‖J* − J_fixed‖ decreases at every scale step and falls as 1/scale over the last two "
+          "decades (log-log slope −1 ± 0.15), jstar_convergence.json.", _uy_jstar),
 )
 
 

@@ -19,13 +19,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .data import (PM_PAPER_RUN, NotInDataset, capture_start, configurations, monte_carlo_table,
-                   robot_for, select_run, table1_costs)
-from .drawing import draw_snapshots
+                   robot_for, select_run)
+from .drawing import draw_snapshots, robot_outline
 from .io import write_bytes_atomic
 
 __all__ = ["FigureSpec", "FIGURES", "new_figure", "save_figure",
            "fig_pm2_singularity", "fig_pm4a_joint_angles", "fig_pm4b_snapshots", "fig_pm5_grasp_torque",
-           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm_table1_cost", "fig_mc_uncertainty",
+           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_table1_cost", "fig_mc_uncertainty",
            "fig_uy3_deploy", "fig_uy4_cyclic", "fig_uy5_capture", "fig_uy6_capture_3axis", "fig_uy7_capture_2axis",
            "fig_uy_jstar"]
 
@@ -131,7 +131,7 @@ def fig_pm4a_joint_angles(df, extras=None) -> Figure:
     fig, (ax,) = new_figure("pm_fig4a", "P&M Fig. 4(a) — joint angles, MB1, 10 % model error")
     for name in robot.joint_names:
         ax.plot(_t(run), _col(run, f"q_{name}") * DEG, label=name)
-    _mark_capture(ax, run)
+    _mark_capture(ax, run, label="capture start")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("joint angle (deg)")
     ax.legend(fontsize=8, ncols=2)
@@ -232,7 +232,7 @@ def fig_pm7_mb1_vs_tj(df, extras=None) -> Figure:
         b.plot(t, _col(run, "u_f_y"), ls, color="C1", label=f"{lab}: f_y")
         c.plot(t, _col(run, "u_arm1_joint1"), ls, color="C2", label=f"{lab}: arm1_joint1")
         c.plot(t, _col(run, "u_arm1_joint2"), ls, color="C3", label=f"{lab}: arm1_joint2")
-    _mark_capture(a, runs["mb1"])
+    _mark_capture(a, runs["mb1"], label="capture start")
     a.set_yscale("log")
     peak = max(np.nanmax(_col(r, "ee_pos_err_arm1_ee")) for r in runs.values()) * MM
     if np.isfinite(peak) and peak > 0:
@@ -249,19 +249,115 @@ def fig_pm7_mb1_vs_tj(df, extras=None) -> Figure:
     return fig
 
 
+def fig_pm7_seeds(df, extras=None) -> Figure:
+    """P&M Fig. 7(a) over seeds: TJ / MB1 peak arm-1 EE error per seed (whole run, chase, capture),
+    and MB1's chase and capture peaks; 10 % model error, every body perturbed."""
+    from .claims import FIG7_MIN_SEEDS, fig7_seed_ratios
+
+    by_seed = fig7_seed_ratios(df)
+    if not by_seed:
+        raise NotInDataset("P&M Fig. 7(a) over seeds: no seeds with MB1 and TJ runs at 10 % model error")
+    fig, (a, b) = new_figure("pm_fig7_seeds", f"P&M Fig. 7(a) over {len(by_seed)} seeds — TJ / MB1 peak error, "
+                             "10 % model error", 1, 2, size=(10.0, 4.2))
+    seeds = np.array(list(by_seed), float)
+    phases = ("whole", "chase", "capture")
+    data = [np.array([r[ph] for r in by_seed.values()], float) for ph in phases]
+    a.boxplot(data, positions=[1, 2, 3], widths=0.5, whis=(0, 100))
+    for k, d in enumerate(data):
+        a.plot(np.full(len(d), k + 1.0) + np.linspace(-0.12, 0.12, len(d)), d, "o", ms=3, alpha=0.6, color=f"C{k}",
+               label=f"{phases[k]} run" if k == 0 else phases[k])
+    a.axhline(40.0, color="r", ls="--", lw=0.8, label="paper: ≈ 40×")
+    a.axhspan(30.0, 50.0, color="r", alpha=0.08, label="_band")
+    a.set_xticks([1, 2, 3], ["whole run", "chase", "capture"])
+    a.set_yscale("log")
+    a.set_ylabel("TJ / MB1 peak EE error (-)")
+    a.set_title(f"(a) ratio per seed (box: quartiles, whiskers: range; claim needs ≥ {FIG7_MIN_SEEDS})", fontsize=9)
+    a.legend(fontsize=7)
+    b.semilogy(seeds, [r["mb1_chase_m"] * MM for r in by_seed.values()], "o", label="MB1 chase peak")
+    b.semilogy(seeds, [r["mb1_capture_m"] * MM for r in by_seed.values()], "s", label="MB1 capture peak")
+    b.semilogy(seeds, [r["tj_whole_m"] * MM for r in by_seed.values()], "^", label="TJ peak")
+    b.set_xlabel("model-error seed (-)")
+    b.set_ylabel("peak EE error, arm 1 (mm)")
+    b.set_title("(b) peaks per seed", fontsize=9)
+    b.legend(fontsize=7)
+    return fig
+
+
+def fig_pm_spatial_capture(df, extras=None) -> Figure:
+    """pm_spatial_capture: (a) arm-1 EE error of MB1, MB2, TJ (10 % model error) and MB1 exact,
+    (b) 3-D view of the spacecraft, end-effector and target paths (MB1, 10 %)."""
+    def run_of(c, level):
+        return select_run(df, {"scenario.name": "pm_spatial_capture", "controller.name": c,
+                               "uncertainty.level": level}, "pm_spatial_capture")
+
+    runs = {(c, 0.1): run_of(c, 0.1) for c in ("mb1", "mb2", "tj")}
+    runs[("mb1", 0.0)] = run_of("mb1", 0.0)
+    fig, (a, b) = new_figure("pm_spatial_capture", "P&M in 3-D — pm_spatial_2arm chasing and capturing a tumbling "
+                             "target with both arms", 1, 2, size=(11.0, 4.6))
+    styles = {("mb1", 0.1): dict(color="C0", lw=2.5, alpha=0.6), ("mb2", 0.1): dict(color="C1", lw=1.0, ls="--"),
+              ("tj", 0.1): dict(color="C2", lw=1.2), ("mb1", 0.0): dict(color="k", lw=1.0, ls=":")}
+    for (c, lv), run in runs.items():
+        a.semilogy(_t(run), np.maximum(_col(run, "ee_pos_err_arm1_ee") * MM, 1e-9),
+                   label=_tag(run, f"{CTRL_LABEL[c]}, {lv:.0%} model error"), **styles[(c, lv)])
+    _mark_capture(a, runs[("mb1", 0.1)], label="capture start")
+    a.set_xlabel("t (s)")
+    a.set_ylabel("EE position error, arm 1 (mm)")
+    a.set_title("(a) tracking error of end-effector 1 (log scale)", fontsize=9)
+    a.legend(fontsize=7)
+    pos_b = b.get_subplotspec()
+    b.remove()
+    b = fig.add_subplot(pos_b, projection="3d")
+    run = runs[("mb1", 0.1)]
+    robot = robot_for(run)
+    qs = configurations(run, robot)
+    sc = np.array([robot.body_poses(q)[robot.body_names[0]][0] for q in qs])
+    b.plot(sc[:, 0], sc[:, 1], sc[:, 2], "-", color="0.4", label="spacecraft CM")
+    for ee, color in zip(robot.end_effector_names[:2], ("C0", "C1")):
+        p = np.array([robot.end_effector_poses(q)[ee][0] for q in qs])
+        b.plot(p[:, 0], p[:, 1], p[:, 2], "-", color=color, lw=1.0, label=ee)
+    b.plot(_col(run, "target_x"), _col(run, "target_y"), _col(run, "target_z"), ":", color="r", label="target")
+    b.set_xlabel("x (m)")
+    b.set_ylabel("y (m)")
+    b.set_zlabel("z (m)")
+    b.set_title("(b) paths, MB1 at 10 % model error", fontsize=9)
+    b.legend(fontsize=7)
+    return fig
+
+
 def fig_pm_table1_cost(df, extras=None) -> Figure:
-    """P&M Table I, measured: controller cost per step vs DOF N, with the table's operation
-    counts (TJ 3N², MB1 2N³ + 7N²) scaled to the measured cost at the smallest N."""
-    N, tj, mb1 = table1_costs(extras, "P&M Table I: ")
-    fig, (ax,) = new_figure("pm_table1", "P&M Table I (measured) — controller cost per step vs N")
-    ax.loglog(N, tj, "o-", color="C0", label="TJ measured")
-    ax.loglog(N, mb1, "s-", color="C1", label="MB1 measured")
-    ops_tj, ops_mb1 = 3 * N ** 2, 2 * N ** 3 + 7 * N ** 2
-    ax.loglog(N, ops_tj * tj[0] / ops_tj[0], "--", color="C0", label="TJ 3N² (scaled)")
-    ax.loglog(N, ops_mb1 * mb1[0] / ops_mb1[0], "--", color="C1", label="MB1 2N³+7N² (scaled)")
+    """P&M Table I, counted: (a) multiplications per control step vs DOF N -- the laws with the model
+    given (Table I's accounting) and the whole step on the robot's generated graph -- against the
+    table's 3N² and 2N³ + 7N²; (b) wall time per step (secondary, machine-dependent)."""
+    ops = ((extras or {}).get("table1") or {}).get("operations")
+    if not ops:
+        raise NotInDataset("P&M Table I: table1.json has no operation counts")
+    fig, (ax, axw) = new_figure("pm_table1", "P&M Table I — operations per control step vs N (counted from the "
+                                "expression graphs)", 1, 2, size=(10.0, 4.2))
+    for fam, marker in (("planar", "o"), ("spatial", "^")):
+        R = sorted((r for r in ops if r["family"] == fam), key=lambda r: r["N"])
+        if not R:
+            continue
+        N = np.array([r["N"] for r in R], float)
+        for c, color in (("tj", "C0"), ("mb1", "C1")):
+            ax.loglog(N, [r[f"law_{c}_mul"] for r in R], marker + "-", color=color, label=f"{c.upper()} law, {fam}")
+            ax.loglog(N, [r[f"step_{c}_mul"] for r in R], marker + ":", color=color, mfc="none",
+                      label=f"{c.upper()} whole step, {fam}")
+    Nall = np.array(sorted({r["N"] for r in ops}), float)
+    ax.loglog(Nall, 3 * Nall ** 2, "--", color="C0", lw=0.8, label="Table I: 3N²")
+    ax.loglog(Nall, 2 * Nall ** 3 + 7 * Nall ** 2, "--", color="C1", lw=0.8, label="Table I: 2N³ + 7N²")
     ax.set_xlabel("N (degrees of freedom)")
-    ax.set_ylabel("cost per control step (µs)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("multiplications per step (-)")
+    ax.set_title("(a) multiplications: law (model given) and whole step", fontsize=9)
+    ax.legend(fontsize=7)
+    wall = sorted((extras["table1"].get("rows") or []), key=lambda r: r["N"])
+    if wall:
+        Nw = [r["N"] for r in wall]
+        axw.loglog(Nw, [r["tj_us"] for r in wall], "o-", color="C0", label="TJ")
+        axw.loglog(Nw, [r["mb1_us"] for r in wall], "s-", color="C1", label="MB1")
+        axw.legend(fontsize=8)
+    axw.set_xlabel("N (degrees of freedom)")
+    axw.set_ylabel("wall time per step (µs)")
+    axw.set_title("(b) wall time, planar (secondary: Python overhead, this machine)", fontsize=9)
     return fig
 
 
@@ -281,8 +377,11 @@ def fig_mc_uncertainty(df, extras=None) -> Figure:
             grp = grp.sort_values("level")
             x = grp["level"].to_numpy(float) * 100
             lab = CTRL_LABEL.get(ctrl, ctrl)
-            ax.plot(x, grp[f"{m}_median"].to_numpy(float) * scale, "o-", color=f"C{k}", label=f"{lab} median")
-            ax.plot(x, grp[f"{m}_p95"].to_numpy(float) * scale, "v--", color=f"C{k}", label=f"{lab} 95th pct")
+            # MB2 coincides with MB1 on the planar robot: drawn thin with crosses over MB1's thick line
+            st = (dict(lw=3.5, alpha=0.45, marker="o", ms=7) if ctrl == "mb1" else
+                  dict(lw=1.0, marker="x", ms=7, zorder=3) if ctrl == "mb2" else dict(lw=1.5, marker="s", ms=4))
+            ax.plot(x, grp[f"{m}_median"].to_numpy(float) * scale, "-", color=f"C{k}", label=f"{lab} median", **st)
+            ax.plot(x, grp[f"{m}_p95"].to_numpy(float) * scale, "--", color=f"C{k}", label=f"{lab} 95th pct", **st)
         ax.set_xlabel("model error level p (%)")
         ax.set_ylabel(ylabel)
         ax.set_title(title, fontsize=9)
@@ -344,11 +443,16 @@ def _counter_momentum(ax, run, title, axes_=("x", "y", "z")):
 
 
 def fig_uy3_deploy(df, extras=None) -> Figure:
-    """U&Y Fig. 3 (A1, deployment): (b) joint rates, (c) base rotation, (d) base translation,
-    (e) postural change in the x-y plane."""
+    """U&Y Fig. 3 (A1, deployment): (a) initial posture, (b) joint rates, (c) base rotation,
+    (d) base translation, (e) postural change in the x-y plane."""
     run = _uy_run(df, "uy_deploy", "U&Y Fig. 3")
     robot = robot_for(run)
-    fig, (b, c, d, e) = new_figure("uy_fig3", "U&Y Fig. 3 — simulation A1, deployment", 2, 2, size=(10.0, 7.5))
+    fig, (a, b, c, d, e, spare) = new_figure("uy_fig3", "U&Y Fig. 3 — simulation A1, deployment", 2, 3,
+                                             size=(13.0, 7.5))
+    spare.set_axis_off()
+    draw_snapshots(a, robot, configurations(run, robot)[:1], _t(run)[:1], labels=["initial posture (folded)"])
+    a.set_title("(a) initial posture (x-y plane)", fontsize=9)
+    a.legend(fontsize=7)
     _joint_rates(b, run, robot, "(b) given joint rates")
     _base_rotation(c, run, "(c) rotational movement of the satellite")
     _base_translation(d, run, "(d) translational movement of the satellite")
@@ -370,17 +474,28 @@ def fig_uy4_cyclic(df, extras=None) -> Figure:
 
 
 def fig_uy5_capture(df, extras=None) -> Figure:
-    """U&Y Fig. 5 (B, capture with a free base): (a) line, (b) EE speed, (c) joint rates,
+    """U&Y Fig. 5 (B, capture with a free base): (a) line and initial posture in 3-D, (b) EE speed, (c) joint rates,
     (d) base rotation, (e) base translation, (f) postural change."""
     run = _uy_run(df, "uy_capture", "U&Y Fig. 5")
     robot = robot_for(run)
     fig, (a, b, c, d, e, f) = new_figure("uy_fig5", "U&Y Fig. 5 — simulation B, capture without attitude control",
                                          2, 3, size=(13.0, 7.5))
     t = _t(run)
-    a.plot(_col(run, "ee_des_x"), _col(run, "ee_des_y"), "-", color="k", lw=3, alpha=0.3, label="prescribed line")
-    a.plot(_col(run, "ee_x"), _col(run, "ee_y"), "-", color="C3", label="end effector")
-    draw_snapshots(a, robot, configurations(run, robot)[:1], t[:1], labels=["initial posture"])
-    a.set_title("(a) initial posture and prescribed trajectory", fontsize=9)
+    # (a) in 3-D: the line rises out of the x-y plane (target_offset has a z component)
+    pos_a = a.get_subplotspec()
+    a.remove()
+    a = fig.add_subplot(pos_a, projection="3d")
+    a.plot(_col(run, "ee_des_x"), _col(run, "ee_des_y"), _col(run, "ee_des_z"), "-", color="k", lw=3, alpha=0.3,
+           label="prescribed line")
+    a.plot(_col(run, "ee_x"), _col(run, "ee_y"), _col(run, "ee_z"), "-", color="C3", label="end effector")
+    o = robot_outline(robot, configurations(run, robot)[0])
+    for k, ch in enumerate(o["chains"]):
+        pts = np.vstack([o["center"], ch])
+        a.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color="C0", ms=2.5, label="initial posture" if k == 0 else "_arm")
+    a.set_xlabel("x (m)")
+    a.set_ylabel("y (m)")
+    a.set_zlabel("z (m)")
+    a.set_title("(a) initial posture and prescribed trajectory (3-D)", fontsize=9)
     a.legend(fontsize=7)
     pos = np.stack([_col(run, f"ee_{w}") for w in "xyz"], axis=1)
     des = np.stack([_col(run, f"ee_des_{w}") for w in "xyz"], axis=1)
@@ -456,7 +571,7 @@ FIGURES: tuple[FigureSpec, ...] = (
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
     FigureSpec("pm_fig4b", "P&M", "P&M Fig. 4(b) — view of the maneuver, robot to scale (spacecraft drawn as the "
-               "circle through its appendage mounts), target path dotted and marked ×; animated in "
+               "uniform box of its mass and inertia), target path dotted and marked ×; animated in "
                "figures/pm_fig4b.gif.", fig_pm4b_snapshots),
     FigureSpec("pm_fig5", "P&M", "P&M Fig. 5 — spacecraft torque n_z with (a) a symmetric grasp and (b) a 5° "
                "misalignment (MB1); shaded: the capture window 11 < t < 15 s.", fig_pm5_grasp_torque),
@@ -464,18 +579,28 @@ FIGURES: tuple[FigureSpec, ...] = (
                "(a) thruster forces, (b) spacecraft torque, (c) end-effector errors.", fig_pm6_decel_ratio),
     FigureSpec("pm_fig7", "P&M", "P&M Fig. 7 — MB1 (solid) vs TJ (dashed), 10 % model error: (a) tracking error "
                "of end-effector 1, (b) thruster forces, (c) joint torques of manipulator 1.", fig_pm7_mb1_vs_tj),
-    FigureSpec("pm_table1", "P&M", "P&M Table I, measured — controller cost per step against the number of DOF N; "
-               "dashed: the table's multiplication counts scaled to the smallest N.", fig_pm_table1_cost),
+    FigureSpec("pm_fig7_seeds", "P&M", "P&M Fig. 7(a) over seeds — TJ / MB1 peak end-effector error for every "
+               "model-error seed at 10 % (every body perturbed), whole run and chase and capture phases separately; "
+               "(b) MB1's chase and capture peaks and TJ's peak per seed.", fig_pm7_seeds),
+    FigureSpec("pm_spatial_capture", "P&M", "P&M in three dimensions — pm_spatial_2arm (two 3-DOF arms, pan/tilt "
+               "antenna, 14 outputs) chasing (Eq. 40-43 per axis) and capturing a drifting, tumbling target: "
+               "(a) arm-1 EE error of MB1, MB2, TJ at 10 % model error and MB1 exact; (b) paths.",
+               fig_pm_spatial_capture),
+    FigureSpec("pm_table1", "P&M", "P&M Table I, counted — (a) multiplications of one MB1 and one TJ step against N, "
+               "counted from the CasADi expression graphs: the laws with the model given (Table I's accounting, "
+               "solid) and the whole step on the robot's model (dotted), planar (N = 5…13) and spatial (N = 9, 12, 15); "
+               "dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time (secondary).", fig_pm_table1_cost),
     FigureSpec("mc_uncertainty", "P&M", "Monte-Carlo study (beyond P&M §IV, which shows one perturbed model) — "
-               "median (solid) and 95th percentile (dashed) over seeds, per controller and model error level.",
+               "median (solid) and 95th percentile (dashed) over seeds, per controller and model error level; MB2 "
+               "(thin, crosses) lies on MB1 (thick): the planar laws differ by ~1e-12 of the error.",
                fig_mc_uncertainty),
     FigureSpec("uy_fig3", "U&Y", "U&Y Fig. 3 — simulation A1, deployment from (0, −135, −90)° to (0, 0, 0): "
-               "(b) joint rates, (c) satellite rotation, (d) satellite translation, (e) postural change.",
+               "(a) initial posture, (b) joint rates, (c) satellite rotation, (d) satellite translation, (e) postural change.",
                fig_uy3_deploy),
     FigureSpec("uy_fig4", "U&Y", "U&Y Fig. 4 — simulation A2, cyclic joint motion: (a) joint rates, (b) postural "
                "change; right: the satellite's net attitude change.", fig_uy4_cyclic),
     FigureSpec("uy_fig5", "U&Y", "U&Y Fig. 5 — simulation B, capture along a straight line, free base (RMRC with "
-               "J*): (a) line, (b) end-effector speed, (c) joint rates, (d) satellite rotation, (e) satellite "
+               "J*): (a) initial posture and the line in 3-D, (b) end-effector speed, (c) joint rates, (d) satellite rotation, (e) satellite "
                "translation, (f) postural change.", fig_uy5_capture),
     FigureSpec("uy_fig6", "U&Y", "U&Y Fig. 6 — simulation C1, 3-axis attitude control: (a) required counter "
                "momentum, (b) postural change.", fig_uy6_capture_3axis),

@@ -124,11 +124,12 @@ def _verdict(h) -> str:
 # ------------------------------------------------------------------------- tables (rows of strings)
 def _claims_rows(cl):
     return [[c["id"], c["paper"], c["claim"], c["paper_value"] or "—", "; ".join(_fmt_measured(c["measured"])) or "—",
-             _verdict(c["holds"]), c["note"] + (f" Why ours differ: {c['explanation']}" if c["explanation"] else "")]
+             _verdict(c["holds"]), c["note"] + (f" {'Why it does not hold' if c['holds'] is False else 'Note'}: "
+                                                  f"{c['explanation']}" if c["explanation"] else "")]
             for c in cl]
 
 
-_CLAIM_HEAD = ["id", "paper", "claim", "paper's value", "measured", "verdict", "rule / note"]
+_CLAIM_HEAD = ["id", "paper", "claim", "paper's words", "measured", "verdict", "rule / note"]
 
 
 def _mc_rows(table):
@@ -146,15 +147,22 @@ _MC_HEAD = ["controller", "level (%)", "runs ok/total", "peak EE err median (mm)
 
 
 def _table1_rows(data):
+    """Operation counts per step (Table I's measure) and, where measured, the wall time (secondary)."""
+    wall = {r["N"]: r for r in data.get("rows", [])}
     rows = []
-    for r in sorted(data["rows"], key=lambda r: r["N"]):
+    for r in sorted(data.get("operations", []), key=lambda r: (r["family"], r["N"])):
         N = r["N"]
-        rows.append([str(N), _fmt(r["tj_us"]), _fmt(r["mb1_us"]), _fmt(r["mb1_us"] / r["tj_us"]),
-                     str(3 * N ** 2), str(2 * N ** 3 + 7 * N ** 2), _fmt((2 * N ** 3 + 7 * N ** 2) / (3 * N ** 2))])
+        w = wall.get(N) if r["family"] == "planar" else None
+        rows.append([r["family"], str(N), str(r["table_tj_mul"]), str(r["law_tj_mul"]), str(r["step_tj_mul"]),
+                     str(r["table_mb1_mul"]), str(r["law_mb1_mul"]), str(r["step_mb1_mul"]),
+                     _fmt(r["step_mb1_mul"] / r["step_tj_mul"]),
+                     _fmt(w["tj_us"]) if w else "—", _fmt(w["mb1_us"]) if w else "—"])
     return rows
 
 
-_T1_HEAD = ["N", "TJ (µs)", "MB1 (µs)", "measured MB1/TJ", "TJ mults 3N²", "MB1 mults 2N³+7N²", "Table I ratio"]
+_T1_HEAD = ["family", "N", "TJ mults, Table I 3N²", "TJ law (counted)", "TJ whole step (counted)",
+            "MB1 mults, Table I 2N³+7N²", "MB1 law (counted)", "MB1 whole step (counted)", "whole step MB1/TJ",
+            "TJ wall (µs)", "MB1 wall (µs)"]
 
 
 def _selfcheck_rows(data):

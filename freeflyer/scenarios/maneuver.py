@@ -16,7 +16,7 @@ from freeflyer.control.free_floating import ATTITUDE_MODES, FreeFloatingError
 from freeflyer.planning.chase import PlanningError
 from freeflyer.scenarios.rate_control import JointMotion, LineTask, RMRCSettings, run_joint_motion, run_line
 from freeflyer.model.robot import load_robot
-from freeflyer.model.uncertainty import perturbed_description
+from freeflyer.model.uncertainty import PERTURBED_BODIES, perturbed_description
 
 __all__ = ["CONTROLLERS", "validate_settings", "run_maneuver"]
 
@@ -82,6 +82,9 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int) -> None:
     level = cfg["uncertainty"]["level"]
     if not 0.0 <= level < 1.0:
         raise ValueError(f"uncertainty.level: must be in [0, 1) (got {level})")
+    bodies = cfg["uncertainty"].get("bodies", "all")
+    if bodies not in PERTURBED_BODIES:
+        raise ValueError(f"uncertainty.bodies: must be one of {', '.join(PERTURBED_BODIES)} (got {bodies!r})")
     s = cfg["sim"]
     for key in ("control_rate", "output_rate", "rtol"):
         _positive(s[key], f"sim.{key}")
@@ -162,7 +165,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
         model = plant
     else:
         model = plant.with_mass_properties(
-            perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"])))
+            perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"]),
+                                  str(cfg["uncertainty"].get("bodies", "all"))))
     _, gains = controller_gains(cfg)
     controller = CONTROLLERS[cfg["controller"]["name"]](model, gains["kp"], gains["kd"], gains.get("ki"))
     scenario = build_scenario(plant, cfg)
