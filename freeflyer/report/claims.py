@@ -354,7 +354,8 @@ def _pm_table1(df, extras):
         holds &= all(x > 1 for x in step_ratio) and bool(np.all(np.diff(step_ratio) > 0))
     if not m:
         raise NotInDataset("table1.json: fewer than two sizes per family")
-    expl = None
+    expl = ("The counted operations do not grow as Table I's formulas do (exponents above), or the whole step "
+            "does not cost MB1 increasingly more than TJ.")
     if holds:
         expl = ("TJ's law counts 2N² + 2N multiplications (J q̇ and J^T(...)), a third fewer than Table I's 3N²; "
                 "MB1's 2N³ + 5N² + ... is within a few % of 2N³ + 7N². The whole step adds the model (H, C, the "
@@ -682,12 +683,14 @@ CLAIMS: tuple[Claim, ...] = (
 )
 
 
-def claims(df, extras=None) -> list[dict]:
+def claims(df, extras=None, ids=None) -> list[dict]:
     """Every claim of both papers measured on ``df`` and on ``extras`` (the parsed
     ``table1`` and ``jstar_convergence`` JSON files, or None). A claim whose runs are missing
-    is listed with ``holds`` None and a note naming what is missing."""
+    is listed with ``holds`` None and a note naming what is missing. ``ids`` limits the list to those claims."""
     out = []
     for c in CLAIMS:
+        if ids is not None and c.id not in ids:
+            continue
         entry = {"id": c.id, "paper": c.paper, "claim": c.claim, "paper_value": c.paper_value}
         try:
             measured, holds, explanation = c.measure(df, extras or {})

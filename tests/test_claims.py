@@ -1,0 +1,275 @@
+"""Every claim can fail: one synthetic dataset on which every rule holds, and per claim a
+doctoring of that dataset -- a plausible wrong result -- that must make the claim not hold.
+
+The synthetic runs are inputs of the rules (shapes chosen to sit inside each rule's band), not
+results: the claims are reproduced by the main job; here only the rules are tested.
+"""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from freeflyer.report import CLAIMS, claims
+
+T = np.linspace(0.0, 20.0, 401)
+T_CAP = 11.5
+PM_KEYS = {"scenario.name": "pm_capture", "uncertainty.level": 0.1, "planner.decel_ratio": 0.2,
+           "planner.grasp_misalignment_deg": 0.0, "uncertainty.bodies": "all", "robot.name": "pm_planar_3arm"}
+PM_JOINTS = ("arm1_joint1", "arm1_joint2", "arm2_joint1", "arm2_joint2", "antenna_joint")
+
+
+def _run(name, keys, cols, status="ok", message=""):
+    n = len(next(iter(cols.values())))
+    data = {"run": [name] * n, "status": [status] * n, "message": [message] * n}
+    data.update({k: [v] * n for k, v in keys.items()})
+    data.update(cols)
+    return pd.DataFrame(data)
+
+
+def _bump(t, t0, width, peak, floor):
+    """A capture-like error: floor before t0, a bump of ``peak`` after it, decaying to ~0 at the end."""
+    e = np.full_like(t, floor)
+    after = t >= t0
+    x = (t[after] - t0) / width
+    e[after] = floor + peak * x * np.exp(1.0 - x)
+    e[-1] = floor * 1e-3
+    return e
+
+
+def _pm_capture_run(name, ctrl, seed, level=0.1, err_scale=1.0, **extra_keys):
+    mb = ctrl != "tj"
+    peak = (1e-4 if mb else 4e-3) * err_scale
+    e1 = _bump(T, T_CAP, 1.0, peak, 1e-7 if mb else 4e-6)
+    thrust = np.where(T < 5.0, 20.0, np.where(T < 12.0, 0.0, -4.0))
+    cols = {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"), "ee_pos_err_arm1_ee": e1,
+            "ee_pos_err_arm2_ee": 0.8 * e1, "u_f_x": thrust, "u_f_y": 0.5 * thrust,
+            "u_n_z": np.where((T > 11.0) & (T < 15.0), 0.5, 0.1), "sc_att_err": 1e-5 * np.ones_like(T)}
+    for j in PM_JOINTS:
+        cols[f"u_{j}"] = np.full_like(T, 0.5 if mb else 0.8) * np.sin(T)
+    keys = {**PM_KEYS, "uncertainty.level": level, "uncertainty.seed": seed, "controller.name": ctrl, **extra_keys}
+    return _run(name, keys, cols)
+
+
+def _baseline():
+    runs = []
+    for seed in range(20):
+        for ctrl in ("mb1", "tj"):
+            runs.append(_pm_capture_run(f"pm/{ctrl}/{seed}", ctrl, seed))
+    mb2 = _pm_capture_run("pm/mb2/0", "mb2", 0)
+    mb2["ee_pos_err_arm1_ee"] *= 1.0 + 1e-6   # its own law: close, not identical
+    runs.append(mb2)
+    for ctrl, scale in (("mb1", 0.1), ("tj", 1.0)):          # Monte-Carlo levels 0 and 0.2
+        runs.append(_pm_capture_run(f"pm/{ctrl}/l0", ctrl, 0, level=0.0, err_scale=scale))
+    runs.append(_pm_capture_run("pm/mb1/l2", "mb1", 0, level=0.2, err_scale=30.0))
+    runs.append(_pm_capture_run("pm/tj/l2", "tj", 0, level=0.2))
+    fig5 = _pm_capture_run("pm/fig5", "mb1", 0, **{"planner.grasp_misalignment_deg": 5.0})
+    fig5["u_n_z"] *= 2.0
+    runs.append(fig5)
+    fig6 = _pm_capture_run("pm/fig6", "mb1", 0, **{"planner.decel_ratio": 1.0})
+    fig6["u_f_x"] = np.where(T < 5.0, 20.0, np.where(T < 12.0, 0.0, -20.0))
+    fig6["u_n_z"] *= 2.0
+    fig6["ee_pos_err_arm1_ee"] *= 2.0
+    runs.append(fig6)
+    # Fig. 2: MB1 stops at S0 at 4.74 s with its error grown, MB2 tracks to 105 deg
+    t1 = T[T <= 4.74]
+    sing = {"scenario.name": "pm_3d_singularity", "robot.name": "pm_spatial_2arm"}
+    runs.append(_run("sing/mb1", {**sing, "controller.name": "mb1"},
+                     {"t": t1, "phase": ["slew"] * len(t1), "sc_att_err": 1e-5 * np.exp(t1),
+                      "beta": np.radians(75 + 30 * t1 / 9.5), "S0_cond": 1.0 / np.abs(np.cos(np.radians(
+                          75 + 30 * t1 / 9.5)))}, status="failed",
+                     message="t = 4.740 s: MB1: S0(delta) of Eq. (15) ill-conditioned (cond S0 = 2e+03 > 1000)"))
+    t2 = T[T <= 12.0]
+    runs.append(_run("sing/mb2", {**sing, "controller.name": "mb2"},
+                     {"t": t2, "phase": ["slew"] * len(t2), "sc_att_err": 1e-5 * np.ones_like(t2),
+                      "beta": np.radians(75 + 30 * np.minimum(t2, 9.5) / 9.5), "S0_cond": np.ones_like(t2)}))
+    # pm_spatial_capture
+    sp = {"scenario.name": "pm_spatial_capture", "robot.name": "pm_spatial_2arm"}
+    for ctrl, level, peak in (("mb1", 0.0, 5e-5), ("mb2", 0.0, 5e-5), ("mb1", 0.1, 1e-4), ("tj", 0.1, 4e-3)):
+        e = _bump(T, T_CAP, 1.0, peak, 1e-8)
+        runs.append(_run(f"sp/{ctrl}/{level}", {**sp, "controller.name": ctrl, "uncertainty.level": level},
+                         {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"), "ee_pos_err_arm1_ee": e,
+                          "ee_pos_err_arm2_ee": e}))
+    # U&Y
+    uy = {"robot.name": "uy_3dof"}
+    ramp = np.minimum(T / 10.0, 1.0)
+    w = np.gradient(ramp, T)
+    deploy = {"t": T, "phase": ["joints"] * len(T), "base_rotation": 0.5 * ramp,
+              "p_x": np.zeros_like(T), "p_y": np.zeros_like(T), "p_z": np.zeros_like(T),
+              "L_x": np.zeros_like(T), "L_y": np.zeros_like(T), "L_z": 1e-14 * np.ones_like(T),
+              "base_x": 0.01 * ramp, "base_y": np.zeros_like(T), "base_z": np.zeros_like(T),
+              "v_omega0_x": np.zeros_like(T), "v_omega0_y": np.zeros_like(T), "v_omega0_z": 0.5 * w}
+    runs.append(_run("uy/deploy", {**uy, "scenario.name": "uy_deploy"}, deploy))
+    cyc = {"t": T, "phase": ["joints"] * len(T), "base_rotation": 0.02 * ramp,
+           **{f"q_joint{k}": np.sin(np.pi * T / 20.0) ** 2 for k in (1, 2, 3)}}
+    runs.append(_run("uy/cyclic", {**uy, "scenario.name": "uy_cyclic"}, cyc))
+    line = {"t": T, "phase": ["line"] * len(T), "ee_pos_err_hand": 1e-12 * np.ones_like(T),
+            "base_rotation": 0.05 * ramp, "base_x": 0.02 * ramp, "base_y": np.zeros_like(T), "base_z": np.zeros_like(T)}
+    runs.append(_run("uy/line", {**uy, "scenario.name": "uy_capture"}, line))
+    lc = np.stack([10 * np.sin(np.pi * T / 20.0), 5 * np.sin(np.pi * T / 20.0), 20 * np.sin(np.pi * T / 20.0)])
+    c1 = {"t": T, "phase": ["line"] * len(T), "ee_pos_err_hand": 1e-12 * np.ones_like(T),
+          "base_rotation": np.zeros_like(T), **{f"lc_{a}": lc[k] for k, a in enumerate("xyz")},
+          **{f"L_{a}": -lc[k] for k, a in enumerate("xyz")}}
+    runs.append(_run("uy/c1", {**uy, "scenario.name": "uy_capture_3axis"}, c1))
+    c2 = {"t": T, "phase": ["line"] * len(T), "base_gamma": 0.05 * ramp, "base_alpha": np.zeros_like(T),
+          "base_beta": np.zeros_like(T), "lc_x": lc[0], "lc_y": lc[1], "lc_z": np.zeros_like(T),
+          "L_x": -lc[0], "L_y": -lc[1], "L_z": np.zeros_like(T)}
+    runs.append(_run("uy/c2", {**uy, "scenario.name": "uy_capture_2axis"}, c2))
+    df = pd.concat(runs, ignore_index=True)
+    ops = []
+    for fam, Ns in (("planar", (5, 7, 9, 11, 13)), ("spatial", (9, 12, 15))):
+        for N in Ns:
+            ops.append({"N": N, "family": fam, "arms": 0, "table_tj_mul": 3 * N ** 2, "table_tj_add": 3 * N ** 2 - 2 * N,
+                        "table_mb1_mul": 2 * N ** 3 + 7 * N ** 2, "table_mb1_add": 2 * N ** 3 + 5 * N ** 2 - 4 * N,
+                        "law_tj_mul": 2 * N ** 2 + 2 * N, "law_tj_add": 2 * N ** 2, "law_mb1_mul": 2 * N ** 3 + 5 * N ** 2,
+                        "law_mb1_add": 2 * N ** 3, "step_tj_mul": 3 * N ** 2 + 20 * N, "step_tj_add": 3 * N ** 2,
+                        "step_tj_other": 0, "step_mb1_mul": 4 * N ** 3, "step_mb1_add": 4 * N ** 3,
+                        "step_mb1_other": 0})
+    extras = {"table1": {"rows": [{"N": 5, "tj_us": 1.0, "mb1_us": 2.0}], "operations": ops},
+              "jstar_convergence": {"robot": "uy_3dof", "scales": [1.0, 10.0, 100.0, 1000.0],
+                                    "gaps": [0.4 / s for s in (1.0, 10.0, 100.0, 1000.0)]}}
+    return df, extras
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return _baseline()
+
+
+def _rows(df, **keys):
+    m = np.ones(len(df), bool)
+    for k, v in keys.items():
+        m &= (df[k.replace("__", ".")] == v).to_numpy()
+    return m
+
+
+def _scale(col, factor, **keys):
+    def f(df, extras):
+        df.loc[_rows(df, **keys), col] *= factor
+    return f
+
+
+def _set(col, value, **keys):
+    def f(df, extras):
+        df.loc[_rows(df, **keys), col] = value
+    return f
+
+
+def _drop_seeds(df):
+    drop = (_rows(df, scenario__name="pm_capture", controller__name="mb1") & (df["uncertainty.seed"] >= 5)
+            & (df["uncertainty.level"] == 0.1))
+    return df[~drop]
+
+
+def _mb2_is_mb1(df, extras):
+    mb1 = df.loc[_rows(df, run="pm/mb1/0"), "ee_pos_err_arm1_ee"].to_numpy()
+    df.loc[_rows(df, run="pm/mb2/0"), "ee_pos_err_arm1_ee"] = mb1
+
+
+def _mb1_sing_ok(df, extras):
+    m = _rows(df, run="sing/mb1")
+    df.loc[m, "status"] = "ok"
+    df.loc[m, "message"] = ""
+
+
+def _no_error_growth(df, extras):
+    m = _rows(df, run="sing/mb1")
+    df.loc[m, "sc_att_err"] = 1e-5
+
+
+def _ops(key, fn):
+    def f(df, extras):
+        for r in extras["table1"]["operations"]:
+            r[key] = fn(r["N"])
+    return f
+
+
+def _mc_flat(df, extras):
+    df.loc[_rows(df, run="pm/mb1/l2"), "ee_pos_err_arm1_ee"] = df.loc[_rows(df, run="pm/mb1/l0"),
+                                                                       "ee_pos_err_arm1_ee"].to_numpy()
+
+
+def _l_drift(df, extras):
+    m = _rows(df, run="uy/deploy")
+    df.loc[m, "L_z"] = 1e-3 * T
+
+
+def _c1_unbalanced(df, extras):
+    m = _rows(df, run="uy/c1")
+    df.loc[m, "L_z"] *= 0.5
+
+
+def _jstar_slow(df, extras):
+    extras["jstar_convergence"]["gaps"] = [0.4 / np.sqrt(s) for s in (1.0, 10.0, 100.0, 1000.0)]
+
+
+# claim id -> a plausible wrong result that must make it not hold
+DOCTORED = {
+    "pm_fig7_ee_error_ratio": _scale("ee_pos_err_arm1_ee", 4.0, scenario__name="pm_capture", controller__name="mb1"),
+    "pm_fig7_mb1_chase_error_small": lambda df, ex: df.__setitem__(
+        "ee_pos_err_arm1_ee", np.where(_rows(df, scenario__name="pm_capture", controller__name="mb1")
+                                       & (df["phase"] == "chase").to_numpy(), 1e-4, df["ee_pos_err_arm1_ee"])),
+    "pm_fig7_thrusters_same": _scale("u_f_x", 1.5, run="pm/tj/0"),
+    "pm_fig7_joint_torques_lower": _scale("u_arm1_joint2", 3.0, run="pm/mb1/0"),
+    "pm_fig7_errors_vanish": lambda df, ex: df.loc.__setitem__(
+        (df.index[_rows(df, run="pm/tj/0")][-1], "ee_pos_err_arm1_ee"), 1e-3),
+    "pm_mb1_mb2_identical": _mb2_is_mb1,
+    "pm_fig5_symmetric_grasp": _scale("u_n_z", 0.5, run="pm/fig5"),
+    "pm_fig6_lower_thrust": _set("u_f_x", 1.0, run="pm/fig6"),
+    "pm_fig6_lower_torque": _scale("u_n_z", 0.1, run="pm/fig6"),
+    "pm_fig6_less_ee_error": _scale("ee_pos_err_arm1_ee", 0.6, run="pm/fig6"),
+    "pm_fig2_singularity": _mb1_sing_ok,
+    "pm_fig2_error_grows": _no_error_growth,
+    "pm_table1_cost_growth": _ops("law_mb1_mul", lambda N: 20 * N ** 2),
+    "pm_mc_model_error": _mc_flat,
+    "pm_tj_comparable_under_uncertainty": _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2"),
+    "pm_spatial_exact_tracking": _scale("ee_pos_err_arm2_ee", 10.0, run="sp/mb2/0.0"),
+    "pm_spatial_tj_vs_mb1": _scale("ee_pos_err_arm1_ee", 0.1, run="sp/tj/0.1"),
+    "uy_a1_attitude_change": _scale("base_rotation", 0.01, run="uy/deploy"),
+    "uy_a1_momentum_conserved": _l_drift,
+    "uy_a2_cyclic_attitude_change": _scale("base_rotation", 0.01, run="uy/cyclic"),
+    "uy_b_line_tracking": _set("ee_pos_err_hand", 1e-3, run="uy/line"),
+    "uy_c1_attitude_held": _c1_unbalanced,
+    "uy_c2_roll_free": _set("base_gamma", 0.0, run="uy/c2"),
+    "uy_c2_less_counter_momentum": _scale("lc_x", 10.0, run="uy/c2"),
+    "uy_jstar_fixed_base_limit": _jstar_slow,
+}
+
+
+def _verdicts(df, extras, ids=None):
+    return {c["id"]: c for c in claims(df, extras, ids)}
+
+
+def test_every_claim_has_a_doctoring():
+    assert set(DOCTORED) == {c.id for c in CLAIMS}
+
+
+def test_every_claim_holds_on_the_baseline(baseline):
+    df, extras = baseline
+    cl = _verdicts(df, extras)
+    not_holding = {k: (c["note"], c["measured"]) for k, c in cl.items() if c["holds"] is not True}
+    assert not not_holding
+
+
+@pytest.mark.parametrize("claim_id", sorted(DOCTORED))
+def test_claim_fails_on_doctored_data(baseline, claim_id):
+    df, extras = baseline
+    df, extras = df.copy(), copy.deepcopy(extras)
+    DOCTORED[claim_id](df, extras)
+    c = _verdicts(df, extras, {claim_id})[claim_id]
+    assert c["holds"] is False, (c["note"], c["measured"])
+    assert c["explanation"], "a claim that does not hold says why"
+
+
+def test_fig7_needs_twenty_seeds(baseline):
+    df, extras = baseline
+    c = _verdicts(_drop_seeds(df), extras, {"pm_fig7_ee_error_ratio"})["pm_fig7_ee_error_ratio"]
+    assert c["holds"] is None and "need 20" in c["note"]
+
+
+def test_verdicts_are_deterministic(baseline):
+    df, extras = baseline
+    a, b = claims(df, extras), claims(df.copy(), copy.deepcopy(extras))
+    assert [(c["id"], c["holds"], c["measured"]) for c in a] == [(c["id"], c["holds"], c["measured"]) for c in b]
