@@ -91,8 +91,8 @@ def fig_pm2_singularity(df, extras=None) -> Figure:
     both (continued Euler angles) and the desired beta, (c) the condition number of S0(delta)."""
     runs = {c: select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "P&M Fig. 2")
             for c in ("mb1", "mb2")}
-    fig, (ax, axb, axc) = new_figure("pm_fig2", "P&M Fig. 2 — attitude error through the Euler-angle singularity "
-                                     "(β = 90° at t = 4.75 s), pm_spatial_2arm", 3, 1, size=(7.0, 7.0), sharex=True)
+    fig, (ax, axb, axc) = new_figure("pm_fig2", "P&M Fig. 2 — through the Euler-angle singularity (β = 90° at 4.75 s), "
+                                     "pm_spatial_2arm", 3, 1, size=(7.0, 7.0), sharex=True)
     styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--")}
     for c, run in runs.items():
         ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, CTRL_LABEL[c]),
@@ -564,9 +564,11 @@ class FigureSpec:
 
 
 FIGURES: tuple[FigureSpec, ...] = (
-    FigureSpec("pm_fig2", "P&M", "P&M Fig. 2 — spacecraft attitude error through the Euler-angle singularity "
-               "(β = 90° at t = 4.75 s): MB1's error grows past it, MB2 (Euler parameters) tracks. "
-               "Scenario pm_3d_singularity.", fig_pm2_singularity),
+    FigureSpec("pm_fig2", "P&M", "P&M Fig. 2 on pm_spatial_2arm (both arms in task space, antenna held inertially) — "
+               "(a) spacecraft attitude error, (b) actual β of MB1 and MB2 (continued Euler angles) and the desired β, "
+               "(c) cond S0(δ): MB1, integrating its own Euler angles, stops at 4.74 s where cond S0 passes its limit "
+               "10³ (β = 89.9°); MB2 (Euler parameters) tracks through β = 90° to 105°. MB1's error does not grow "
+               "before it stops (see the claims). Scenario pm_3d_singularity.", fig_pm2_singularity),
     FigureSpec("pm_fig4a", "P&M", "P&M Fig. 4(a) — joint angles of the MB1 capture run (10 % model error): "
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
