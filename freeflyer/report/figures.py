@@ -190,7 +190,7 @@ def fig_pm5_grasp_torque(df, extras=None) -> Figure:
 
 
 def fig_pm6_decel_ratio(df, extras=None) -> Figure:
-    """P&M Fig. 6: a2 = 0.2 a1 vs a2 = a1 — (a) thruster forces, (b) spacecraft torque, (c) EE errors."""
+    """P&M Fig. 6: a2 = 0.2 a1 vs a2 = a1 — (a) thruster forces, (b) spacecraft torque, (c) first EE error."""
     runs = [(_pm_run(df, "P&M Fig. 6", **{"controller.name": "mb1", "planner.decel_ratio": r}), r)
             for r in (0.2, 1.0)]
     fig, (a, b, c) = new_figure("pm_fig6", "P&M Fig. 6 — deceleration a2 = 0.2 a1 vs a2 = a1 (MB1)", 3, 1,
@@ -203,14 +203,13 @@ def fig_pm6_decel_ratio(df, extras=None) -> Figure:
         a.plot(t, _col(run, "u_f_y"), ls, color="C1", label=f"{tag}: f_y")
         b.plot(t, _col(run, "u_n_z"), ls, color="C2", label=tag)
         c.plot(t, _col(run, "ee_pos_err_arm1_ee") * MM, ls, color="C3", label=f"{tag}: arm 1")
-        c.plot(t, _col(run, "ee_pos_err_arm2_ee") * MM, ls, color="C4", label=f"{tag}: arm 2")
-        _mark_capture(c, run)
+        _mark_capture(c, run, label=f"capture start, {tag}")
     a.set_ylabel("thruster force (N)")
     a.set_title("(a) thruster forces, spacecraft frame", fontsize=9)
     b.set_ylabel("torque n_z (N m)")
     b.set_title("(b) spacecraft torque", fontsize=9)
     c.set_ylabel("EE position error (mm)")
-    c.set_title("(c) end-effector tracking errors", fontsize=9)
+    c.set_title("(c) first end-effector positioning error", fontsize=9)
     c.set_xlabel("t (s)")
     for ax in (a, b, c):
         ax.legend(fontsize=7, ncols=2)
@@ -578,7 +577,8 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("pm_fig5", "P&M", "P&M Fig. 5 — spacecraft torque n_z with (a) a symmetric grasp and (b) a 5° "
                "misalignment (MB1); shaded: the capture window 11 < t < 15 s.", fig_pm5_grasp_torque),
     FigureSpec("pm_fig6", "P&M", "P&M Fig. 6 — deceleration a2 = 0.2 a1 (solid) vs a2 = a1 (dashed), MB1: "
-               "(a) thruster forces, (b) spacecraft torque, (c) end-effector errors.", fig_pm6_decel_ratio),
+               "(a) thruster forces, (b) spacecraft torque, (c) first end-effector positioning error (as the paper's "
+               "caption; pm_fig6_less_ee_error is judged on it).", fig_pm6_decel_ratio),
     FigureSpec("pm_fig7", "P&M", "P&M Fig. 7 — MB1 (solid) vs TJ (dashed), 10 % model error: (a) tracking error "
                "of end-effector 1, (b) thruster forces, (c) joint torques of manipulator 1.", fig_pm7_mb1_vs_tj),
     FigureSpec("pm_fig7_seeds", "P&M", "P&M Fig. 7(a) over seeds — TJ / MB1 peak end-effector error for every "
