@@ -1,96 +1,223 @@
 robot:
-  name: uy_3dof
+  name: pm_spatial_2arm
   planar: false
   spacecraft:
-    name: satellite
-    mass: 2000.0
+    name: spacecraft
+    mass: 50.0
     inertia:
-    - 1400.0
-    - 1400.0
-    - 2040.0
+    - 8.0
+    - 9.0
+    - 10.0
     max_force:
-    - 100.0
-    - 100.0
-    - 100.0
+    - 20.0
+    - 20.0
+    - 20.0
     max_torque:
-    - 500.0
-    - 500.0
-    - 500.0
+    - 10.0
+    - 10.0
+    - 10.0
   appendages:
-  - name: arm
+  - name: arm1
     r0:
-    - 2.4748737341529163
-    - -2.4748737341529163
+    - 0.5
+    - 0.0
     - 0.0
     mount_rpy_deg:
     - 0.0
     - 0.0
     - 0.0
-    end_effector: hand
+    end_effector: arm1_ee
     links:
-    - name: link1
-      joint: joint1
-      mass: 20.0
+    - name: arm1_link1
+      joint: arm1_joint1
+      mass: 1.0
       inertia:
-      - 0.1
-      - 0.1
-      - 0.1
+      - 0.002
+      - 0.002
+      - 0.002
       l:
-      - -0.125
+      - -0.05
       - 0.0
       - 0.0
       r:
-      - 0.125
+      - 0.05
       - 0.0
       - 0.0
       axis:
+      - 0.0
+      - 0.0
+      - 1.0
+      max_torque: 7.0
+      home_deg: 45.0
+    - name: arm1_link2
+      joint: arm1_joint2
+      mass: 4.0
+      inertia:
+      - 0.05
+      - 0.5
+      - 0.5
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
       - 1.0
       - 0.0
+      max_torque: 7.0
+      home_deg: -30.0
+    - name: arm1_link3
+      joint: arm1_joint3
+      mass: 3.0
+      inertia:
+      - 0.025
+      - 0.25
+      - 0.25
+      l:
+      - -0.5
       - 0.0
-      max_torque: 100.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
+      - 1.0
+      - 0.0
+      max_torque: 5.0
+      home_deg: 90.0
+  - name: arm2
+    r0:
+    - -0.5
+    - 0.0
+    - 0.0
+    mount_rpy_deg:
+    - 0.0
+    - 0.0
+    - 180.0
+    end_effector: arm2_ee
+    links:
+    - name: arm2_link1
+      joint: arm2_joint1
+      mass: 1.0
+      inertia:
+      - 0.002
+      - 0.002
+      - 0.002
+      l:
+      - -0.05
+      - 0.0
+      - 0.0
+      r:
+      - 0.05
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
+      - 0.0
+      - 1.0
+      max_torque: 7.0
+      home_deg: -45.0
+    - name: arm2_link2
+      joint: arm2_joint2
+      mass: 4.0
+      inertia:
+      - 0.05
+      - 0.5
+      - 0.5
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
+      - 1.0
+      - 0.0
+      max_torque: 7.0
+      home_deg: -30.0
+    - name: arm2_link3
+      joint: arm2_joint3
+      mass: 3.0
+      inertia:
+      - 0.025
+      - 0.25
+      - 0.25
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
+      - 1.0
+      - 0.0
+      max_torque: 5.0
+      home_deg: 90.0
+  - name: antenna
+    r0:
+    - 0.0
+    - -0.5
+    - 0.0
+    mount_rpy_deg:
+    - 0.0
+    - 0.0
+    - -90.0
+    end_effector: antenna_tip
+    links:
+    - name: antenna_pan
+      joint: antenna_joint1
+      mass: 1.0
+      inertia:
+      - 0.002
+      - 0.002
+      - 0.002
+      l:
+      - -0.05
+      - 0.0
+      - 0.0
+      r:
+      - 0.05
+      - 0.0
+      - 0.0
+      axis:
+      - 0.0
+      - 0.0
+      - 1.0
+      max_torque: 7.0
       home_deg: 0.0
-    - name: link2
-      joint: joint2
-      mass: 50.0
+    - name: antenna_dish
+      joint: antenna_joint2
+      mass: 5.0
       inertia:
-      - 0.25
-      - 26.0
-      - 26.0
+      - 1.0
+      - 2.0
+      - 2.0
       l:
-      - -1.25
+      - -0.25
       - 0.0
       - 0.0
       r:
-      - 1.25
+      - 0.25
       - 0.0
       - 0.0
       axis:
       - 0.0
-      - 0.0
       - 1.0
-      max_torque: 100.0
-      home_deg: -135.0
-    - name: link3
-      joint: joint3
-      mass: 50.0
-      inertia:
-      - 0.25
-      - 26.0
-      - 26.0
-      l:
-      - -1.25
       - 0.0
-      - 0.0
-      r:
-      - 1.25
-      - 0.0
-      - 0.0
-      axis:
-      - 0.0
-      - 0.0
-      - 1.0
-      max_torque: 100.0
-      home_deg: -90.0
+      max_torque: 7.0
+      home_deg: 0.0
   home:
     cm_position:
     - 0.0
@@ -99,7 +226,7 @@ robot:
     attitude_rpy_deg:
     - 0.0
     - 0.0
-    - 0.0
+    - -30.0
 controller:
   name: mb1
   kp:
@@ -130,9 +257,14 @@ controller:
       - 4.0
       - 4.0
       - 4.0
-      - 16.0
-      - 16.0
-      - 16.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
       kd:
       - 4.0
       - 4.0
@@ -140,9 +272,46 @@ controller:
       - 4.0
       - 4.0
       - 4.0
-      - 8.0
-      - 8.0
-      - 8.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      ki: null
+    pm_spatial_capture:
+      kp:
+      - 70.0
+      - 70.0
+      - 70.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 70.0
+      - 70.0
+      kd:
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
       ki: null
   attitude_mode: free
   dls_threshold: 0.05
@@ -164,10 +333,11 @@ planner:
 uncertainty:
   level: 0.0
   seed: 0
+  bodies: all
 scenario:
   name: pm_3d_singularity
   kind: slew
-  robot: uy_3dof
+  robot: pm_spatial_2arm
   duration: 12.0
   t_f: 9.5
   x_obj0: null
@@ -190,6 +360,12 @@ scenario:
   - 20.0
   - 105.0
   - 30.0
+  arms:
+  - arm1
+  - arm2
+  pointing:
+  - antenna
+  target_omega: null
 sim:
   t_final: null
   control_rate: 100.0

@@ -148,9 +148,14 @@ controller:
       - 4.0
       - 4.0
       - 4.0
-      - 16.0
-      - 16.0
-      - 16.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
       kd:
       - 4.0
       - 4.0
@@ -158,9 +163,46 @@ controller:
       - 4.0
       - 4.0
       - 4.0
-      - 8.0
-      - 8.0
-      - 8.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      ki: null
+    pm_spatial_capture:
+      kp:
+      - 70.0
+      - 70.0
+      - 70.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 70.0
+      - 70.0
+      kd:
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
       ki: null
   attitude_mode: free
   dls_threshold: 0.05
@@ -182,6 +224,7 @@ planner:
 uncertainty:
   level: 0.1
   seed: 6
+  bodies: all
 scenario:
   name: pm_capture
   kind: capture
@@ -208,6 +251,9 @@ scenario:
   target_offset: null
   delta0_deg: null
   deltaf_deg: null
+  arms: null
+  pointing: null
+  target_omega: null
 sim:
   t_final: null
   control_rate: 100.0

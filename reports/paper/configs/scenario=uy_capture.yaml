@@ -132,6 +132,7 @@ planner:
 uncertainty:
   level: 0.0
   seed: 0
+  bodies: all
 scenario:
   name: uy_capture
   kind: line
@@ -158,6 +159,9 @@ scenario:
   - 0.5
   delta0_deg: null
   deltaf_deg: null
+  arms: null
+  pointing: null
+  target_omega: null
 sim:
   t_final: null
   control_rate: 100.0

@@ -132,6 +132,7 @@ planner:
 uncertainty:
   level: 0.0
   seed: 0
+  bodies: all
 scenario:
   name: uy_deploy
   kind: joint_motion
@@ -159,6 +160,9 @@ scenario:
   target_offset: null
   delta0_deg: null
   deltaf_deg: null
+  arms: null
+  pointing: null
+  target_omega: null
 sim:
   t_final: null
   control_rate: 100.0
