@@ -210,3 +210,24 @@ def test_spatial_capture_exact_model_tracks(controller):
     # the arms really moved in 3-D: arm 1's shoulder yaw and pitch both changed in the capture
     cap = frame[frame.phase == "capture"]
     assert np.ptp(cap.q_arm1_joint1) > 0.01 and np.ptp(cap.q_arm1_joint2) > 0.01
+
+
+def test_continued_euler_angles_pass_through_beta_90():
+    """np_matrix_to_euler_near follows a rotation through beta = 90 deg (the principal extraction
+    reflects beta back below 90 deg and flips alpha, gamma by pi); away from it, it is the extraction."""
+    from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_euler_near
+
+    path = np.radians(np.stack([np.linspace(0, 20, 201), np.linspace(75, 105, 201), np.linspace(0, 30, 201)], 1))
+    prev = path[0]
+    for d in path[1:]:
+        if abs(np.degrees(d[1]) - 90.0) < 0.2:   # alpha -+ gamma only is defined there: skip the exact crossing
+            continue
+        got = np_matrix_to_euler_near(np_euler_to_matrix(d), prev)
+        np.testing.assert_allclose(got, d, atol=1e-7)
+        prev = got
+    assert np_matrix_to_euler(np_euler_to_matrix(path[-1]))[1] < np.pi / 2   # the principal branch reflects
+
+
+def test_slew_rejects_unknown_appendages():
+    with pytest.raises(ValueError, match=r"^scenario\.arms: unknown appendage 'arm9'"):
+        run_maneuver(_cfg(["scenario=pm_3d_singularity", "controller=mb2", "scenario.arms=[arm1,arm9]"]))

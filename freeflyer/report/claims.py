@@ -115,7 +115,10 @@ def _pm7_ee_ratio(df, extras):
         m[f"{ph}_ratio_median"], m[f"{ph}_ratio_q1"], m[f"{ph}_ratio_q3"] = med, q1, q3
     m["seed0_whole_ratio"] = by_seed.get(0, {}).get("whole")
     holds = _in(30.0, m["whole_ratio_median"], 50.0)
-    expl = None
+    expl = (f"The whole-run ratio holds, but MB1's peak is mostly in the chase (see pm_fig7_mb1_chase_error_small), "
+            f"where the paper has it almost zero; in the capture phase alone the median is "
+            f"{m['capture_ratio_median']:.3g}× (quartiles {m['capture_ratio_q1']:.3g}–{m['capture_ratio_q3']:.3g}), "
+            f"and seed 0 alone gives {m['seed0_whole_ratio'] or float('nan'):.3g}×.")
     if not holds:
         expl = (f"The median over {len(by_seed)} seeds is {m['whole_ratio_median']:.3g}× (quartiles "
                 f"{m['whole_ratio_q1']:.3g}–{m['whole_ratio_q3']:.3g}); the ratio is set by MB1's error, which follows "
