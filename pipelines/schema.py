@@ -47,6 +47,7 @@ class PlannerConf:
 class UncertaintyConf:
     level: float = 0.0
     seed: int = 0
+    bodies: str = "all"          # all | spacecraft | links: which bodies' mass properties are perturbed
 
 
 @dataclass
@@ -62,7 +63,7 @@ class ScenarioConf:
     v0: Optional[list[float]] = None
     omega0: float = 0.0
     target_dv_time: Optional[float] = None   # s: the target's velocity changes by target_dv (replanning test)
-    target_dv: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    target_dv: Optional[list[float]] = None  # m/s, inertial, applied at target_dv_time (2 planar, 3 spatial)
     # kind = joint_motion (U&Y A1, A2)
     waypoints_deg: Optional[list[list[float]]] = None
     segment_durations: Optional[list[float]] = None
@@ -72,6 +73,10 @@ class ScenarioConf:
     # kind = slew (P&M Fig. 2)
     delta0_deg: Optional[list[float]] = None
     deltaf_deg: Optional[list[float]] = None
+    arms: Optional[list[str]] = None         # slew: appendages whose end effectors are tracked in task space
+    pointing: Optional[list[str]] = None     # slew: appendages whose boresight is held inertially
+    # kind = capture, spatial (pm_spatial_capture)
+    target_omega: Optional[list[float]] = None  # rad/s, the target's tumbling rate (inertial)
 
 
 @dataclass

@@ -107,16 +107,22 @@ def test_run_pipeline_rejects_unknown_controller(tmp_path):
 
 @pytest.mark.parametrize("controller", ["mb1", "mb2"])
 def test_euler_singularity_fig2(controller):
-    """P&M Fig. 2: through the beta = 90 deg representational singularity at 4.75 s MB1's
-    attitude error grows (or MB1 fails), MB2 keeps tracking."""
+    """P&M Fig. 2 on pm_spatial_2arm (arms and antenna in task space): MB1, integrating its own
+    Euler angles, meets S0's singularity as beta reaches 90 deg at 4.75 s and fails there naming
+    S0; MB2 (Euler parameters) keeps tracking through it."""
     frame, info = run_maneuver(_cfg(["scenario=pm_3d_singularity", f"controller={controller}"]))
-    before = frame[frame.t <= 4.5].sc_att_err.max()
-    after = frame[frame.t >= 5.0].sc_att_err.max() if len(frame[frame.t >= 5.0]) else np.inf
-    assert before < np.radians(0.01)  # both track before the singularity
+    before = frame[frame.t <= 4.5]
+    assert before.sc_att_err.max() < np.radians(0.01)  # both track before the singularity
+    assert before.ee_pos_err_arm1_ee.max() < 1e-3 and before.pointing_err_antenna.max() < 1e-3
     if controller == "mb1":
-        assert info["status"] == "failed" or after > np.radians(1.0)
+        assert info["status"] == "failed" and "S0" in info["message"], info
+        t_fail = float(info["message"].split("t = ")[1].split(" s")[0])
+        assert 4.5 < t_fail <= 4.75
+        assert np.degrees(frame.beta.max()) > 89.0  # the continued beta really approached 90 deg
     else:
-        assert info["status"] == "ok" and after < np.radians(0.01)
+        assert info["status"] == "ok"
+        assert frame.sc_att_err.max() < np.radians(0.01)
+        assert frame.beta.max() > np.radians(104.9)  # it went through beta = 90 deg to 105 deg
 
 
 def test_target_change_triggers_replan_and_capture_still_meets_target():
@@ -145,3 +151,85 @@ def test_run_pipeline_rejects_typo_and_wrong_type(tmp_path):
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", override, f"hydra.run.dir={tmp_path}"],
                               capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
         assert proc.returncode != 0 and expected in proc.stderr, proc.stderr
+
+
+def test_planar_mb2_runs_eq37_not_mb1(pm_robot):
+    """MB2 on the planar robot uses Eq. (37) with Euler parameters about z: at a 1 rad attitude
+    error its attitude acceleration command is -2 Kp tan(e/2) (Eq. B1 with omega_e = 0), not
+    MB1's -Kp e (Eq. 26), so the two laws give different generalized forces."""
+    from freeflyer.control.common import OutputSelection, Reference
+    from freeflyer.control.mb1 import MB1Controller
+    from freeflyer.control.mb2 import MB2Controller
+
+    r = pm_robot
+    q, v = r.home_configuration(), np.zeros(r.nv)
+    idx = r.task_row_index
+    rows = idx["spacecraft_position"] + idx["spacecraft_attitude"] + idx["arm1_ee_position"] \
+        + idx["arm2_ee_position"] + idx["antenna_attitude"]
+    sel = OutputSelection(tuple(("task", i) for i in rows), (False, False, True, False, False, False, False, True),
+                          tuple(map(str, rows)))
+    y = r.task_rows_euler(q)[rows]
+    y_des = y.copy()
+    y_des[2] += 1.0  # spacecraft attitude 1 rad behind its reference
+    ref = Reference(y_des, np.zeros(8), np.zeros(8))
+    kp, kd = np.full(8, 4.0), np.full(8, 2.0)
+    Q1, _ = MB1Controller(r, kp, kd)(0.0, q, v, sel, ref)
+    Q2, _ = MB2Controller(r, kp, kd)(0.0, q, v, sel, ref)
+    # the commanded output accelerations: J^-1-free check through H and C of the same model
+    J = sel.jacobian(r.task_jacobian_velocity(q), 3)
+    acc1 = J @ np.linalg.solve(r.mass_matrix(q), Q1 - r.nonlinear_terms(q, v))
+    acc2 = J @ np.linalg.solve(r.mass_matrix(q), Q2 - r.nonlinear_terms(q, v))
+    assert acc1[2] == pytest.approx(4.0 * 1.0, rel=1e-9)            # MB1: Kp e
+    assert acc2[2] == pytest.approx(2 * 4.0 * np.tan(0.5), rel=1e-9)  # MB2: 2 Kp eps_e / n_e
+    np.testing.assert_allclose(np.delete(acc1, 2), np.delete(acc2, 2), atol=1e-9)
+
+
+def test_planar_mb2_almost_identical_to_mb1():
+    """P&M §IV.2: on the planar robot MB1 and MB2 'yield almost identical results'. Rule (the
+    claim's): the arm-1 EE error histories differ by more than 0 (MB2 is its own law) and by at most
+    1 % of MB1's peak. 10 % model error, seed 0, first 13 s (chase and the start of capture)."""
+    runs = {c: run_maneuver(_cfg([f"controller={c}", "uncertainty.level=0.1", "sim.t_final=13"]))[0]
+            for c in ("mb1", "mb2")}
+    e1, e2 = runs["mb1"].ee_pos_err_arm1_ee.to_numpy(), runs["mb2"].ee_pos_err_arm1_ee.to_numpy()
+    d = np.abs(e1 - e2).max()
+    assert 0.0 < d <= 0.01 * e1.max()
+
+
+@pytest.mark.parametrize("controller", ["mb1", "mb2"])
+def test_spatial_capture_exact_model_tracks(controller):
+    """pm_spatial_capture (pm_spatial_2arm, 14 outputs) with an exact model: both arms switch to
+    task space and reach their grasp points on the tumbling target; peak EE error <= 1e-4 m
+    (1e-4: the jump of the commanded acceleration where a quintic starts, under the 100 Hz hold)."""
+    frame, info = run_maneuver(_cfg(["scenario=pm_spatial_capture", f"controller={controller}", "sim.t_final=13"]))
+    assert info["status"] == "ok", info
+    assert set(info["capture_start"]) == {"arm1", "arm2"} and max(info["capture_start"].values()) < 12.0
+    for col in ("ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"):
+        assert frame[col].max() <= 1e-4
+    assert frame.pointing_err_antenna.max() < 1e-3 and frame.sc_att_err.max() < 1e-3
+    for col in ("t", "phase", "q_arm1_joint1", "v_arm1_joint1", "u_arm1_joint1", "n_saturated", "sc_att_err",
+                "ee_pos_err_antenna_tip", "target_x", "target_y", "target_z"):
+        assert col in frame.columns
+    # the arms really moved in 3-D: arm 1's shoulder yaw and pitch both changed in the capture
+    cap = frame[frame.phase == "capture"]
+    assert np.ptp(cap.q_arm1_joint1) > 0.01 and np.ptp(cap.q_arm1_joint2) > 0.01
+
+
+def test_continued_euler_angles_pass_through_beta_90():
+    """np_matrix_to_euler_near follows a rotation through beta = 90 deg (the principal extraction
+    reflects beta back below 90 deg and flips alpha, gamma by pi); away from it, it is the extraction."""
+    from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_euler_near
+
+    path = np.radians(np.stack([np.linspace(0, 20, 201), np.linspace(75, 105, 201), np.linspace(0, 30, 201)], 1))
+    prev = path[0]
+    for d in path[1:]:
+        if abs(np.degrees(d[1]) - 90.0) < 0.2:   # alpha -+ gamma only is defined there: skip the exact crossing
+            continue
+        got = np_matrix_to_euler_near(np_euler_to_matrix(d), prev)
+        np.testing.assert_allclose(got, d, atol=1e-7)
+        prev = got
+    assert np_matrix_to_euler(np_euler_to_matrix(path[-1]))[1] < np.pi / 2   # the principal branch reflects
+
+
+def test_slew_rejects_unknown_appendages():
+    with pytest.raises(ValueError, match=r"^scenario\.arms: unknown appendage 'arm9'"):
+        run_maneuver(_cfg(["scenario=pm_3d_singularity", "controller=mb2", "scenario.arms=[arm1,arm9]"]))

@@ -15,6 +15,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+from freeflyer import builtin_robot_names
 import yaml
 
 from freeflyer.cli import main as cli_main
@@ -41,7 +43,7 @@ def _refused(capsys, argv, monkeypatch, cwd):
 # --------------------------------------------------------------------------- command line
 @pytest.mark.parametrize("args,expected", [
     (["scenario=null"], "scenario: a scenario is required, got 'null' (conf/scenario has "),
-    (["robot=nope"], "robot: unknown robot 'nope' (conf/robot has pm_planar_3arm, uy_3dof"),
+    (["robot=nope"], f"robot: unknown robot 'nope' (conf/robot has {', '.join(builtin_robot_names())}"),
     (["-m", "controller=mb1,nope"], "controller: unknown controller 'nope' (conf/controller has mb1, mb2, rmrc, tj)"),
     (["-m", "hydra.sweep.dir={file}/sweep"], "hydra.sweep.dir={file}/sweep: {file} is a file, not a folder"),
     (["hydra.run.dir={file}/x/y"], "hydra.run.dir={file}/x/y: {file} is a file, not a folder"),
@@ -86,7 +88,7 @@ def test_report_and_paper_arguments(tmp_path, capsys, monkeypatch):
         (["report", f"results={tmp_path / 'res'}", f"out={afile}"],
          f"error: out={afile}: {afile} is a file; give a folder for the report"),
         (["paper", "robots=[nope]", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],
-         "error: robots: unknown robot 'nope' (built-ins: pm_planar_3arm, uy_3dof; or a robot YAML file)"),
+         f"error: robots: unknown robot 'nope' (built-ins: {', '.join(builtin_robot_names())}; or a robot YAML file)"),
         (["paper", "study=/nonexistent.yaml", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],
          "error: study=/nonexistent.yaml: no such study file (give a YAML path or one of uncertainty_study)"),
         (["paper", "workers=-1", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],
@@ -130,7 +132,7 @@ def test_cfg_job_and_help_of_a_sub_command(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys, "argv", ["freeflyer", "run", "--cfg", "job", "scenario=uy_capture"])
     cli_main()
     assert yaml.safe_load(capsys.readouterr().out)["scenario"]["name"] == "uy_capture"
-    for argv, texts in ((["fmu", "--help"], ("fmu is powered by Hydra", "robot: pm_planar_3arm, uy_3dof")),
+    for argv, texts in ((["fmu", "--help"], ("fmu is powered by Hydra", "robot: " + ", ".join(builtin_robot_names()))),
                         (["--help"], ("usage: freeflyer <command>", "  fmu     the plant as an FMU"))):
         monkeypatch.setattr(sys, "argv", ["freeflyer", *argv])
         with pytest.raises(SystemExit) as exc:

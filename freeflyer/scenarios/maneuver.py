@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from freeflyer.scenarios.slew import AttitudeSlewScenario, SlewSettings
-from freeflyer.scenarios.capture import CaptureScenario, CaptureSettings
+from freeflyer.scenarios.capture import CaptureScenario, CaptureSettings, SpatialCaptureScenario, SpatialCaptureSettings
 from freeflyer.scenarios.closed_loop import run_closed_loop
 from freeflyer.control.mb1 import MB1Controller
 from freeflyer.control.mb2 import MB2Controller
@@ -16,7 +16,7 @@ from freeflyer.control.free_floating import ATTITUDE_MODES, FreeFloatingError
 from freeflyer.planning.chase import PlanningError
 from freeflyer.scenarios.rate_control import JointMotion, LineTask, RMRCSettings, run_joint_motion, run_line
 from freeflyer.model.robot import load_robot
-from freeflyer.model.uncertainty import perturbed_description
+from freeflyer.model.uncertainty import PERTURBED_BODIES, perturbed_description
 
 __all__ = ["CONTROLLERS", "MAX_STEPS", "SLEW_TOLERANCE_RAD", "validate_settings", "task_tolerances", "run_maneuver"]
 
@@ -130,6 +130,9 @@ def validate_settings(cfg: Mapping[str, Any], n_outputs: int, n_joints: int | No
     level = cfg["uncertainty"]["level"]
     if not 0.0 <= level < 1.0:
         raise ValueError(f"uncertainty.level: must be in [0, 1) (got {level})")
+    bodies = cfg["uncertainty"].get("bodies", "all")
+    if bodies not in PERTURBED_BODIES:
+        raise ValueError(f"uncertainty.bodies: must be one of {', '.join(PERTURBED_BODIES)} (got {bodies!r})")
 
 
 def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any]) -> None:
@@ -182,9 +185,13 @@ def _validate_scenario(sc: Mapping[str, Any], n_joints: int, planar: bool) -> No
         _numbers(sc["v_obj0"], "scenario.v_obj0", dim, "velocity components (m/s)")
         _numbers(sc["v0"], "scenario.v0", dim, "velocity components (m/s)")
         _numbers(sc.get("omega0", 0.0), "scenario.omega0", 1 if planar else None, "rate (rad/s)")
-        _numbers(sc.get("target_dv") or [0.0] * dim, "scenario.target_dv", dim, "velocity components (m/s)")
+        if sc.get("target_dv") is not None:
+            _numbers(sc["target_dv"], "scenario.target_dv", dim, "velocity components (m/s)")
         if sc.get("target_dv_time") is not None:
             _positive(sc["target_dv_time"], "scenario.target_dv_time", allow_zero=True)
+            if sc.get("target_dv") is None:
+                raise ValueError(f"scenario.target_dv_time: needs scenario.target_dv, the velocity change "
+                                 f"({dim} components, m/s, inertial)")
     elif kind == "slew":
         for key in ("delta0_deg", "deltaf_deg"):
             _numbers(sc[key], f"scenario.{key}", 3, "Euler angles (deg: alpha, beta, gamma)")
@@ -270,7 +277,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
         model = plant
     else:
         model = plant.with_mass_properties(
-            perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"])))
+            perturbed_description(plant.description, level, int(cfg["uncertainty"]["seed"]),
+                                  str(cfg["uncertainty"].get("bodies", "all"))))
     _, gains = controller_gains(cfg)
     controller = CONTROLLERS[cfg["controller"]["name"]](model, gains["kp"], gains["kd"], gains.get("ki"))
     scenario = build_scenario(plant, cfg)
@@ -353,7 +361,26 @@ def build_scenario(plant, cfg: Mapping[str, Any]):
     sc, p = cfg["scenario"], cfg["planner"]
     if sc["kind"] == "slew":
         return AttitudeSlewScenario(plant, SlewSettings(delta0_deg=tuple(sc["delta0_deg"]),
-                                                        deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"])))
+                                                        deltaf_deg=tuple(sc["deltaf_deg"]), t_f=float(sc["t_f"]),
+                                                        arms=tuple(sc.get("arms") or ()),
+                                                        pointing=tuple(sc.get("pointing") or ())))
+    if not plant.planar:
+        settings = SpatialCaptureSettings(
+            x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
+            omega0=float(sc["omega0"]), target_omega=tuple(sc.get("target_omega") or (0.0, 0.0, 0.0)),
+            t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),
+            a1_rot=float(p["a1_rot"]), decel_ratio_rot=float(p["decel_ratio_rot"]),
+            rot_time_fraction=float(p["rot_time_fraction"]), standoff=float(p["standoff"]),
+            grasp_half_width=float(p["grasp_half_width"]), reach_margin=float(p["reach_margin"]))
+        for key in ("x_obj0", "v_obj0", "v0"):
+            if len(sc[key]) != 3:
+                raise ValueError(f"scenario.{key}: a spatial capture needs 3 components (got {len(sc[key])})")
+        if len(p["a1"]) != 3:
+            raise ValueError(f"planner.a1: a spatial capture needs 3 components (got {len(p['a1'])})")
+        try:
+            return SpatialCaptureScenario(plant, settings)
+        except PlanningError as exc:
+            raise ValueError(f"planner: {exc}") from None
     settings = CaptureSettings(
         x_obj0_B=tuple(sc["x_obj0"]), v_obj0_B=tuple(sc["v_obj0"]), v0_B=tuple(sc["v0"]),
         omega0=float(sc["omega0"]), t_f=float(sc["t_f"]), a1=tuple(p["a1"]), decel_ratio=float(p["decel_ratio"]),
