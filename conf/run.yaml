@@ -1,5 +1,6 @@
 # python -m pipelines.run scenario=<name> controller=<mb1|mb2|tj|rmrc> [planner.* uncertainty.* sim.*]
 # Sweeps: python -m pipelines.run -m controller=mb1,tj uncertainty.level=0,0.1 uncertainty.seed='range(10)'
+# Records: <results>/runs/... (one row per run) and <results>/samples/... (README "Results dataset").
 defaults:
   - run_schema          # structured-config schema (pipelines/schema.py): typos and wrong types are rejected
   - robot: pm_planar_3arm
@@ -9,22 +10,21 @@ defaults:
   - sim: default
   - scenario: pm_capture   # last: a scenario may select its robot and controller (uy_* -> uy_3dof, rmrc)
   - override hydra/launcher: parallel     # joblib, one worker per core; hydra/launcher=slurm for clusters
-  - override hydra/sweeper: parallel_validation  # the basic sweeper, composing one job up front instead of all
-  - override hydra/job_logging: stdout    # no per-run log files: run directories hold only their results
+  - override hydra/sweeper: freeflyer     # composes every job up front: skips complete runs, records bad configs
+  - override hydra/job_logging: stdout    # no per-run log files
   - _self_
+objective:
+  metric: peak_ee_err   # run-table column the task returns (hydra/sweeper=optuna minimises it)
+retry_failed: false     # true: a sweep reruns runs recorded failed as well (error/timeout always rerun)
 hydra:
   run:
-    dir: outputs/run/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/run/${now:%Y-%m-%d_%H-%M-%S}    # the results folder of a single run
   sweep:
-    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
-    subdir: ${hydra.job.override_dirname}  # Hive-style: controller=tj/uncertainty.level=0.1/...
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}       # the results folder of a sweep
+    subdir: .hydra/jobs/${hydra.job.num}         # Hydra's job folder (empty): hidden from Parquet readers
+  output_subdir: null   # the run record keeps the resolved config and the overrides
   callbacks:
     progress:
       _target_: freeflyer.pipelines.sweep.SweepProgress
   job:
     chdir: false
-    config:
-      override_dirname:
-        kv_sep: "="
-        item_sep: "/"
-        exclude_keys: [experiment, hydra.sweep.dir, hydra.run.dir, hydra/launcher, hydra.launcher.n_jobs]

@@ -36,6 +36,7 @@ import fmpy
 
 from freeflyer.model import codegen
 from freeflyer.model.robot import Robot, load_robot
+from freeflyer.results.writer import file_mode
 
 from .model_description import (FMU_FUNCTIONS, ModelLayout, build_description_xml, config_header,
                                 model_description_xml, model_variables)
@@ -173,6 +174,7 @@ class FMUPackage:
             compile_binary(compiler, root / "sources", self.source_files, lib)
             members = {**self.files, self.library_name: lib.read_bytes()}
             fd, tmp_zip = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            os.fchmod(fd, file_mode())   # mkstemp's 0600 would hide the FMU from others on a shared folder
             os.close(fd)
             try:
                 with zipfile.ZipFile(tmp_zip, "w", zipfile.ZIP_DEFLATED) as zf:

@@ -25,11 +25,6 @@ SELF_CHECK_LIMITS = {  # what "passes" means, with the reason
 }
 
 
-def run_dir_name(overrides: list[str]) -> str:
-    """Hive-style directory of a run: its overrides sorted, ``key=value/...`` (as the sweeps)."""
-    return "/".join(sorted(overrides))
-
-
 def study_runs(study_file: Path, n_seeds: int) -> list[list[str]]:
     """The Monte-Carlo sweep of ``conf/experiment/uncertainty_study.yaml`` (its sweeper params),
     with the seed range cut to ``n_seeds``."""
@@ -51,7 +46,8 @@ def study_runs(study_file: Path, n_seeds: int) -> list[list[str]]:
 
 
 def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
-    """One run in a worker process (compose, run, write); returns (dir, status, seconds)."""
+    """One run in a worker process (compose, run, record under ``runs_dir``; skipped when
+    complete); returns (record, status, seconds)."""
     from hydra import compose, initialize_config_dir
 
     from freeflyer.pipelines.run import run_job
@@ -61,9 +57,9 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
     t0 = time.perf_counter()
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
         cfg = compose(config_name="run", overrides=overrides)
-    out = Path(runs_dir) / run_dir_name(overrides)
-    info = run_job(cfg, out, sweeping=True)
-    return str(out), info["status"], time.perf_counter() - t0
+    info = run_job(cfg, Path(runs_dir), sweeping=True, overrides=overrides)
+    status = "skipped" if info.get("skipped") else info["status"]
+    return str(info["record"]), status, time.perf_counter() - t0
 
 
 def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, int]:
@@ -92,8 +88,14 @@ def main(cfg: DictConfig) -> None:
     from freeflyer.model.selfcheck import dynamics_self_check
 
     t_start = time.perf_counter()
+    from freeflyer.results.dataset import DatasetError, find_runs
+
     out_dir, runs_dir = Path(cfg.out_dir), Path(cfg.runs_dir)
     runs_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        find_runs(runs_dir)   # refuses a runs folder of the layout before issue 9, saying how to convert it
+    except DatasetError as exc:
+        raise SystemExit(f"error: runs_dir: {exc}") from None
     workers = cfg.workers or os.cpu_count() or 1
 
     for name in cfg.robots:  # build (and cache) the compiled models once, before the workers start

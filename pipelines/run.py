@@ -1,40 +1,55 @@
-"""``python -m pipelines.run scenario=pm_capture controller=mb1 hydra.run.dir=DIR`` -> DIR/results.parquet.
+"""``python -m pipelines.run scenario=pm_capture controller=mb1 hydra.run.dir=DIR``: one run, recorded
+under DIR (``DIR/runs/.../<run>.parquet`` and ``DIR/samples/.../<run>.parquet``, see
+:mod:`freeflyer.results.records`).
 
-With ``-m`` (multirun) every combination of the swept values runs (in parallel by default),
-each into ``<sweep dir>/<key=value/...>/results.parquet``. A run that fails is recorded with its
-status and message and the sweep goes on; re-running the same sweep skips complete runs.
+With ``-m`` (multirun) every combination of the swept values is a run of one results folder
+(``hydra.sweep.dir``). A run that fails is recorded with its status and message and the sweep
+goes on; rerunning the sweep skips complete runs and reruns ``error``/``timeout`` ones (and
+``failed`` ones with ``retry_failed=true``). The task returns ``objective.metric`` of the run
+(what ``hydra/sweeper=optuna`` minimises).
 """
 from __future__ import annotations
 
-import json
+import math
+import os
 import sys
+import time
 import traceback
 from pathlib import Path
 
 import hydra
-import pandas as pd
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from freeflyer.scenarios.maneuver import run_maneuver
-from freeflyer.results.writer import provenance, write_results
 from freeflyer.pipelines.schema import register
-from freeflyer.pipelines.sweep import is_complete
+from freeflyer.results import records
 
 register()
 
 
-def _meta(cfg: DictConfig, info: dict) -> dict:
-    return {"config": OmegaConf.to_yaml(cfg), "status": info["status"], "message": info["message"],
-            "seed": str(cfg.uncertainty.seed), "saturation_counts": json.dumps(info.get("saturation_counts", {})),
-            "capture_start": json.dumps(info.get("capture_start", {})), "replans": json.dumps(info.get("replans", [])),
-            **provenance()}
+class ObjectiveError(RuntimeError):
+    """A run whose objective is not a number (it did not end ok, or the metric is NaN)."""
 
 
-def execute(cfg: DictConfig, out_dir: Path) -> dict:
-    """Run one maneuver and write ``out_dir/results.parquet``; returns the run's info.
-    A ValueError (bad settings) propagates; the caller decides whether to record it."""
+def _log_path() -> str | None:
+    """The Submitit log of the job running this process (None outside Submitit)."""
+    if not os.environ.get("SUBMITIT_EXECUTOR"):
+        return None
+    try:
+        import submitit
+
+        return str(submitit.JobEnvironment().paths.stdout.resolve())
+    except Exception:  # noqa: BLE001 -- the link is a convenience; the run is recorded regardless
+        return None
+
+
+def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None) -> dict:
+    """Run one maneuver and record it under ``root``; returns the run's info (status, message,
+    record path). A ValueError (bad settings) propagates; the caller decides how to record it."""
+    from freeflyer.scenarios.maneuver import run_maneuver
+
+    t0 = time.perf_counter() if t0 is None else t0
     plain = OmegaConf.to_container(cfg, resolve=True)
     fmu_path = None
     if cfg.sim.plant == "fmu":  # the plant FMU (built once from the true robot, cached)
@@ -42,47 +57,83 @@ def execute(cfg: DictConfig, out_dir: Path) -> dict:
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
-    write_results(out_dir / "results.parquet", frame, _meta(cfg, info))
-    return info
+    record = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
+                               wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
+    return {**info, "record": record}
 
 
-def record_failure(cfg: DictConfig, out_dir: Path, message: str) -> dict:
-    """A run that could not run at all: an empty results file with status failed."""
-    info = {"status": "failed", "message": message}
-    write_results(out_dir / "results.parquet", pd.DataFrame({"t": pd.Series([], dtype=float)}), _meta(cfg, info))
-    return info
+def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str, *, overrides=(),
+                   log_path: str | None = None, t0: float | None = None) -> dict:
+    """A run that could not run (status failed) or crashed (status error): a record, no samples."""
+    plain = None if cfg is None else OmegaConf.to_container(cfg, resolve=True)
+    record = records.write_failure(root, overrides, status, message, plain, log_path=log_path,
+                                   config_yaml="" if cfg is None else OmegaConf.to_yaml(cfg),
+                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0)
+    return {"status": status, "message": message, "record": record}
 
 
-def run_job(cfg: DictConfig, out_dir: Path, *, sweeping: bool) -> dict:
-    """One job of a run or a sweep: skip when complete (sweeps), record failures (sweeps)."""
-    if sweeping and is_complete(out_dir):
-        return {"status": "skipped", "message": "complete"}
+def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: str | None = None) -> dict:
+    """One run of a sweep (or a single run) recorded under the results folder ``root``.
+
+    Sweeping, a complete run is skipped (``skipped`` True, its recorded status kept). Bad settings
+    (ValueError) are recorded ``failed``; any other exception ``error`` (retried by the next sweep),
+    the traceback on stderr. A single run re-raises the ValueError after recording it."""
+    root = Path(root)
+    t0 = time.perf_counter()
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    if sweeping:
+        status, _ = records.record_state(root, plain, retry_failed=bool(cfg.get("retry_failed", False)))
+        if status is not None:
+            rec_path, _ = records.record_paths(root, plain, records.run_id(plain))
+            return {"status": status, "message": "complete", "record": rec_path, "skipped": True}
     try:
-        return execute(cfg, out_dir)
+        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0)
     except ValueError as exc:
+        info = record_failure(cfg, root, "failed", str(exc), overrides=overrides, log_path=log_path, t0=t0)
         if not sweeping:
             raise
-        return record_failure(cfg, out_dir, str(exc))
-    except Exception as exc:  # noqa: BLE001 -- a crash is recorded, the sweep goes on
-        record_failure(cfg, out_dir, f"internal error: {type(exc).__name__}: {exc}")
-        if not sweeping:
-            raise
+        return info
+    except Exception as exc:  # noqa: BLE001 -- a crash is recorded (retried next time), the sweep goes on
         traceback.print_exc()
-        return {"status": "failed", "message": str(exc)}
+        return record_failure(cfg, root, "error", f"{type(exc).__name__}: {exc}", overrides=overrides,
+                              log_path=log_path, t0=t0)
+
+
+def objective(info: dict, metric: str) -> float:
+    """``metric`` of the run's record; ObjectiveError when the run did not end ok or it is NaN."""
+    rec = records.read_record(info["record"])
+    if rec["status"] != "ok":
+        raise ObjectiveError(f"run {rec['run']} ended {rec['status']} ({rec['message']}): no objective {metric}")
+    if metric not in rec:
+        raise ObjectiveError(f"objective.metric: {metric!r} is not a run-table column (e.g. peak_ee_err, "
+                             "final_ee_err, peak_thrust, thrust_impulse, peak_joint_torque)")
+    value = rec[metric]
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ObjectiveError(f"objective.metric: {metric} of run {rec['run']} is not a number ({value!r})") from None
+    if not math.isfinite(value):
+        raise ObjectiveError(f"run {rec['run']}: {metric} is {value} (no such signal in this scenario?)")
+    return value
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="run")
-def main(cfg: DictConfig) -> None:
+def main(cfg: DictConfig) -> float | None:
     hc = HydraConfig.get()
-    out_dir = Path(hc.runtime.output_dir)
     sweeping = hc.mode == RunMode.MULTIRUN
+    root = Path(hc.sweep.dir if sweeping else hc.run.dir)
+    overrides = [o for o in hc.overrides.task]
     try:
-        info = run_job(cfg, out_dir, sweeping=sweeping)
+        info = run_job(cfg, root, sweeping=sweeping, overrides=overrides, log_path=_log_path())
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    if not sweeping:
-        print(f"{info['status']}: {out_dir / 'results.parquet'} {info['message']}".rstrip())
+    if sweeping:
+        return objective(info, str(cfg.objective.metric))
+    print(f"{info['status']}: {info['record']} {info['message']}".rstrip())
+    if info["status"] != "ok":
+        sys.exit(1)
+    return None
 
 
 if __name__ == "__main__":

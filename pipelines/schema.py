@@ -85,6 +85,13 @@ class SimConf:
 
 
 @dataclass
+class ObjectiveConf:
+    # run-table column the task returns (Optuna minimises it): peak_ee_err, final_ee_err,
+    # peak_thrust, thrust_impulse, peak_joint_torque ... (freeflyer.results.records)
+    metric: str = "peak_ee_err"
+
+
+@dataclass
 class RunConf:
     robot: Any = MISSING
     controller: ControllerConf = field(default_factory=ControllerConf)
@@ -92,6 +99,10 @@ class RunConf:
     uncertainty: UncertaintyConf = field(default_factory=UncertaintyConf)
     scenario: ScenarioConf = field(default_factory=ScenarioConf)
     sim: SimConf = field(default_factory=SimConf)
+    # How to run, not what is run: not part of the run id nor parameter columns.
+    objective: ObjectiveConf = field(default_factory=ObjectiveConf)
+    retry_failed: bool = False           # a sweep reruns runs recorded failed too (error/timeout always rerun)
+    hparams: dict[str, Any] = field(default_factory=dict)  # free values for studies to interpolate into gains
 
 
 def register() -> None:

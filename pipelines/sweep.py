@@ -1,89 +1,259 @@
-"""Sweep support for the run pipeline: skip complete runs, record failures, show progress."""
+"""Sweep support for the run pipeline (used by ``hydra/sweeper=freeflyer``, the default).
+
+Before anything is launched every job's config is composed in the submitting process: a job
+whose config cannot be composed or validated is recorded ``failed`` with its overrides and the
+message; a run that is complete (:func:`freeflyer.results.records.record_state`) is skipped; only
+the rest go to the launcher (joblib, Submitit). After the launcher returns, a run that left no
+record is recorded ``timeout`` (the cluster time limit) or ``error``; then one summary line, and
+a non-zero exit when any run did not end ok.
+
+Composition is Hydra's for each distinct set of config-group choices (``controller=tj``) and
+``OmegaConf.update`` -- what Hydra does for a value override -- for the values
+(``uncertainty.seed=3``): ~1 ms a job instead of ~0.1 s.
+"""
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from dataclasses import dataclass
-from typing import Any, Dict, Optional
+from typing import Any, Optional, Sequence
 
 from hydra.experimental.callback import Callback
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from freeflyer.results.dataset import RESULTS_FILE, run_status
+from freeflyer.results import records
 
-__all__ = ["SweepProgress", "is_complete", "sweep_size"]
+__all__ = ["JobPlan", "plan_jobs", "record_unfinished", "summarize", "SweepProgress", "progress_line",
+           "register_sweeper", "PROGRESS_FILE"]
 
-_STATE = ".progress.json"
-
-
-def is_complete(run_dir: Path) -> bool:
-    """A run whose results file exists and records a status (ok, diverged or failed)."""
-    return run_status(run_dir) is not None
+PROGRESS_FILE = "progress.json"   # in <root>/.hydra/
 
 
-def sweep_size(config: DictConfig) -> int:
-    """Number of jobs of a multirun: the product of the sizes of every sweep override
-    (command line and ``hydra.sweeper.params``)."""
+@dataclass
+class JobPlan:
+    """One job of a sweep: its overrides, composed config (None if it could not be composed),
+    run id, record path and state ``pending`` / ``complete`` / ``invalid``."""
+    overrides: list[str]
+    cfg: Optional[dict] = None
+    run: str = ""
+    record: Optional[Path] = None
+    state: str = "pending"
+    status: Optional[str] = None
+    message: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+def _one_line(exc: BaseException) -> str:
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    if any(line.startswith("Traceback") for line in lines):   # Submitit's report: keep the exception line
+        tail = [ln for ln in lines if not ln.startswith(("-----", "File ", "^", "You can check", "or at paths", "- /"))]
+        lines = tail[-1:] if tail else lines[-1:]
+    text = " ".join(lines)
+    text = text.split(" Config search path:")[0].split(" full_key:")[0]   # Hydra's/OmegaConf's long tails
+    return text or type(exc).__name__
+
+
+def _is_fast(ov, choices: dict, base: DictConfig) -> bool:
+    """A plain value override of a key the composed config has (not a group, not hydra.*)."""
+    from hydra.core.override_parser.types import OverrideType
+
+    key = ov.get_key_element()
+    if ov.type != OverrideType.CHANGE or ov.package is not None or key.startswith("hydra") or key in choices:
+        return False
+    return OmegaConf.select(base, key, default="__absent__", throw_on_missing=False) != "__absent__"
+
+
+def _task_dict(cfg: DictConfig) -> dict:
+    return {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k]) else cfg[k]
+            for k in cfg if k != "hydra"}
+
+
+def compose_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]]) -> list[tuple[Any, str]]:
+    """(task config dict or None, error message) of each job, as the launcher's workers will compose it."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    parser = OverridesParser.create()
-    texts = list(config.hydra.overrides.task)
-    params = config.hydra.sweeper.get("params") or {}
-    texts += [f"{k}={v}" for k, v in params.items()]
-    sizes: dict[str, int] = {}
-    for ov in parser.parse_overrides(texts):
-        if ov.is_sweep_override():
-            sizes[ov.get_key_element()] = len(list(ov.sweep_string_iterator()))
-    return math.prod(sizes.values()) if sizes else 1
+    parser = OverridesParser.create(config_loader=config_loader)
+    base_cache: dict[tuple, Any] = {}
+    out = []
+    for job in jobs:
+        try:
+            parsed = parser.parse_overrides(list(job))
+        except Exception as exc:  # noqa: BLE001
+            out.append((None, _one_line(exc)))
+            continue
+        # structure: every override that is not a plain value change (groups, +/~, hydra.*)
+        probe = base_cache.get(())
+        if probe is None:
+            try:
+                probe = base_cache[()] = config_loader.load_sweep_config(master, [])
+            except Exception as exc:  # noqa: BLE001
+                probe = base_cache[()] = exc
+        choices = dict(probe.hydra.runtime.choices) if isinstance(probe, DictConfig) else {}
+        fast = [ov for ov in parsed if isinstance(probe, DictConfig) and _is_fast(ov, choices, probe)]
+        slow = tuple(ov.input_line for ov in parsed if ov not in fast)
+        base = base_cache.get(slow)
+        if base is None:
+            try:
+                base = base_cache[slow] = config_loader.load_sweep_config(master, list(slow))
+            except Exception as exc:  # noqa: BLE001 -- recorded for every job with this structure
+                base = base_cache[slow] = exc
+        if isinstance(base, Exception):
+            out.append((None, _one_line(base)))
+            continue
+        if fast and not all(_is_fast(ov, dict(base.hydra.runtime.choices), base) for ov in fast):
+            try:   # a key only some group choice has: compose it the slow way
+                cfg = config_loader.load_sweep_config(master, list(job))
+                out.append((_task_dict(cfg), ""))
+            except Exception as exc:  # noqa: BLE001
+                out.append((None, _one_line(exc)))
+            continue
+        try:
+            cfg = base.copy()
+            for ov in fast:
+                OmegaConf.update(cfg, ov.get_key_element(), ov.value(), merge=True)
+            out.append((_task_dict(cfg), ""))
+        except Exception as exc:  # noqa: BLE001 -- a wrong type or value: recorded, the sweep goes on
+            out.append((None, _one_line(exc)))
+    return out
+
+
+def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], root: Path) -> list[JobPlan]:
+    """Compose every job and decide what it needs; records the jobs that cannot be composed."""
+    plans = []
+    seen: dict[str, int] = {}
+    for job, (cfg, error) in zip(jobs, compose_jobs(config_loader, master, jobs)):
+        plan = JobPlan(overrides=list(job), cfg=cfg)
+        stale, _ = records.record_paths(root, None, records.overrides_run_id(job))
+        if cfg is None:
+            plan.state, plan.status, plan.message = "invalid", "failed", error
+            plan.record = records.write_failure(root, job, "failed", f"config: {error}")
+        else:
+            stale.unlink(missing_ok=True)   # it composes now: an earlier "cannot compose" record is void
+            plan.run = records.run_id(cfg)
+            plan.record, _ = records.record_paths(root, cfg, plan.run)
+            if plan.run in seen:   # the same run typed differently (0 and 0.0, a default typed or not)
+                plan.state, plan.message = "duplicate", f"same run as job #{seen[plan.run]}"
+                plans.append(plan)
+                continue
+            seen[plan.run] = len(plans)
+            status, why = records.record_state(root, cfg, retry_failed=bool(cfg.get("retry_failed", False)))
+            if status is not None:
+                plan.state, plan.status = "complete", status
+            else:
+                plan.message = why
+        plans.append(plan)
+    return plans
+
+
+def _timeout_like(exc: BaseException | None) -> bool:
+    text = f"{type(exc).__name__}: {exc}".lower() if exc is not None else ""
+    return "timed-out" in text or "timed out" in text or "timeout" in type(exc).__name__.lower()
+
+
+def record_unfinished(root: Path, plan: JobPlan, exc: BaseException | None, log_path: str | None = None) -> str:
+    """Record a launched run that left no readable record: ``timeout`` when the launcher reports
+    the cluster time limit, else ``error`` (both rerun by the next sweep). Returns the status."""
+    try:
+        rec = records.read_record(plan.record)
+        return rec["status"]
+    except Exception:  # noqa: BLE001 -- no or corrupt record: the job did not finish
+        pass
+    status = "timeout" if _timeout_like(exc) else "error"
+    message = ("reached the time limit" if status == "timeout" else "no record written") + \
+        (f": {_one_line(exc)}" if exc is not None else " (worker killed?)")
+    records.write_failure(root, plan.overrides, status, message, plan.cfg, log_path=log_path,
+                          config_yaml=OmegaConf.to_yaml(OmegaConf.create(plan.cfg)))
+    return status
+
+
+def summarize(plans: Sequence[JobPlan], root: Path) -> tuple[str, dict[str, int]]:
+    """One line (n per status, skipped, where the run table is) and the counts by final status."""
+    counts: dict[str, int] = {}
+    skipped = 0
+    for p in plans:
+        status = p.status
+        if p.state == "duplicate":
+            continue
+        if p.state == "complete":
+            skipped += 1
+        elif p.record is not None:
+            try:
+                status = records.read_record(p.record)["status"]
+            except Exception:  # noqa: BLE001
+                status = "error"
+        counts[status or "error"] = counts.get(status or "error", 0) + 1
+    order = list(records.STATUSES)
+    parts = [f"{counts.get(s, 0)} {s}" for s in order if counts.get(s, 0) or s in ("ok", "failed", "error", "timeout")]
+    dup = sum(p.state == "duplicate" for p in plans)
+    line = (f"sweep: {len(plans) - dup} runs: {', '.join(parts)}; {skipped} skipped (complete)"
+            + (f", {dup} duplicate jobs" if dup else "") + f"; run table: {Path(root) / records.RUNS_DIR}")
+    return line, counts
+
+
+# ------------------------------------------------------------------------------ progress
+def write_progress(root: Path, plans: Sequence[JobPlan]) -> None:
+    from freeflyer.results.writer import write_json_atomic
+
+    pending = [str(p.record) for p in plans if p.state == "pending"]
+    write_json_atomic(Path(root) / records.HIDDEN_DIR / PROGRESS_FILE,
+                      {"start": time.time(), "records": pending})
+
+
+def progress_line(root: Path) -> str | None:
+    """``[####....] k/n runs, elapsed, ETA`` from the records written since the sweep started."""
+    try:
+        state = json.loads((Path(root) / records.HIDDEN_DIR / PROGRESS_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    start, paths = state["start"], state["records"]
+    done = 0
+    for p in paths:
+        try:
+            done += Path(p).stat().st_mtime >= start
+        except OSError:
+            pass
+    total = len(paths)
+    elapsed = time.time() - start
+    eta = f"{elapsed / done * (total - done):.0f} s" if done else "?"
+    width = 30
+    filled = int(width * done / total) if total else width
+    return f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {elapsed:.0f} s elapsed, ETA {eta}"
 
 
 class SweepProgress(Callback):
-    """Runs done / total and an ETA on stderr after each job of a multirun."""
-
-    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        sweep_dir = Path(config.hydra.sweep.dir)
-        sweep_dir.mkdir(parents=True, exist_ok=True)
-        total = sweep_size(config)
-        done = sum(1 for p in sweep_dir.rglob(RESULTS_FILE) if is_complete(p.parent))
-        (sweep_dir / _STATE).write_text(json.dumps({"total": total, "start": time.time(), "done_at_start": done}))
-        print(f"sweep: {total} runs ({done} already complete) -> {sweep_dir}", file=sys.stderr, flush=True)
+    """Runs done / total and an ETA on stderr after each job of a multirun (joblib's workers)."""
 
     def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
         from hydra.types import RunMode
 
-        hc = config.hydra
-        if hc.mode != RunMode.MULTIRUN:
+        if config.hydra.mode != RunMode.MULTIRUN:
             return
-        sweep_dir = Path(hc.sweep.dir)
-        try:
-            state = json.loads((sweep_dir / _STATE).read_text())
-        except (OSError, ValueError):
-            return
-        done = sum(1 for p in sweep_dir.rglob(RESULTS_FILE) if is_complete(p.parent))
-        total = max(state["total"], done)
-        new = done - state["done_at_start"]
-        elapsed = time.time() - state["start"]
-        eta = elapsed / new * (total - done) if new > 0 else float("nan")
-        width = 30
-        filled = int(width * done / total) if total else width
-        print(f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {elapsed:.0f} s elapsed, "
-              f"ETA {eta:.0f} s", file=sys.stderr, flush=True)
+        line = progress_line(Path(config.hydra.sweep.dir))
+        if line:
+            print(line, file=sys.stderr, flush=True)
 
 
+# ------------------------------------------------------------------------------ registration
 @dataclass
-class ParallelValidationSweeperConf:
-    _target_: str = "hydra_plugins.freeflyer_sweeper.ParallelValidationSweeper"
+class FreeflyerSweeperConf:
+    _target_: str = "hydra_plugins.freeflyer_sweeper.FreeflyerSweeper"
     max_batch_size: Optional[int] = None
-    params: Optional[Dict[str, str]] = None
+    params: Optional[dict[str, str]] = None
+    nonzero_exit: bool = True     # exit 1 when any run of the sweep did not end ok
 
 
 def register_sweeper() -> None:
-    """``hydra/sweeper=parallel_validation`` (the run pipeline's default)."""
+    """``hydra/sweeper=freeflyer`` (the run pipeline's default; ``parallel_validation`` is its old name)
+    and the packed Submitit launchers ``hydra/launcher=freeflyer_slurm`` / ``freeflyer_submitit_local``."""
     from hydra.core.config_store import ConfigStore
 
-    ConfigStore.instance().store(group="hydra/sweeper", name="parallel_validation",
-                                 node=ParallelValidationSweeperConf, provider="freeflyer")
-
+    cs = ConfigStore.instance()
+    for name in ("freeflyer", "parallel_validation"):
+        cs.store(group="hydra/sweeper", name=name, node=FreeflyerSweeperConf, provider="freeflyer")
+    try:
+        from hydra_plugins.freeflyer_sweeper.launcher import register_launchers
+    except ImportError:   # hydra-submitit-launcher not installed: the joblib path still works
+        return
+    register_launchers()

@@ -90,11 +90,11 @@ def test_run_pipeline_writes_parquet(tmp_path):
                            "sim.t_final=1.0", f"hydra.run.dir={out}"], capture_output=True, text=True,
                           cwd=CONF.rsplit("/", 1)[0])
     assert proc.returncode == 0, proc.stderr
-    table = pq.read_table(out / "results.parquet")
-    meta = table.schema.metadata
-    assert meta[b"freeflyer.status"] == b"ok"
-    assert b"controller:" in meta[b"freeflyer.config"]
-    assert table.num_rows == 21  # 1 s at 20 Hz, both ends
+    (record,) = (out / "runs").glob("robot=pm_planar_3arm/scenario=pm_capture/controller=tj/*.parquet")
+    run = pq.read_table(record).to_pylist()[0]
+    assert run["status"] == "ok" and "controller:" in run["config"]
+    table = pq.read_table(out / run["samples_path"])
+    assert table.num_rows == run["n_samples"] == 21  # 1 s at 20 Hz, both ends
 
 
 def test_run_pipeline_rejects_unknown_controller(tmp_path):

@@ -655,7 +655,7 @@ def test_run_pipeline_with_fmu_plant(tmp_path):
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", "controller=tj", "sim.t_final=2.0",
                                f"sim.plant={plant}", f"hydra.run.dir={out}"], capture_output=True, text=True, cwd=repo)
         assert proc.returncode == 0, proc.stderr[-2000:]
-        outs[plant] = pd.read_parquet(out / "results.parquet")
+        outs[plant] = pd.read_parquet(out / "samples")
     # 1e-6 m: the tolerance (in practice both step the same integrator on the same C)
     assert np.abs(outs["fmu"].ee_pos_err_arm1_ee - outs["native"].ee_pos_err_arm1_ee).max() <= 1e-6
     assert np.abs(outs["fmu"].q_x_cm - outs["native"].q_x_cm).max() <= 1e-9

@@ -2,8 +2,9 @@
 samples selected by its identity keys, per-run measures, the Monte-Carlo table, the extra JSON
 files of the results root. No plotting here.
 
-Runs are selected by the identity columns (``scenario.name``, ``controller.name``,
-``uncertainty.level`` ...), never by their directory names.
+Runs are selected by their config values (``{"scenario.name": "pm_capture", "uncertainty.level": 0.1}``:
+the parameter columns ``scenario_name``, ``uncertainty_level`` ... of the run records), never by
+where their files are.
 """
 from __future__ import annotations
 
@@ -36,16 +37,22 @@ def describe(keys: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in keys.items())
 
 
+def column(key: str) -> str:
+    """Column of a config key: ``uncertainty.level`` -> ``uncertainty_level`` (SQL-friendly names)."""
+    return key.replace(".", "_")
+
+
 def _mask(df: pd.DataFrame, keys: dict) -> np.ndarray:
     mask = np.ones(len(df), bool)
     for key, value in keys.items():
+        key = key if key in df.columns else column(key)
         if key not in df.columns:
             return np.zeros(len(df), bool)
         col = df[key]
         if isinstance(value, bool) or isinstance(value, str):
             mask &= (col == value).fillna(False).to_numpy(bool)
         elif isinstance(value, (int, float, np.number)):
-            vals = pd.to_numeric(col, errors="coerce").to_numpy(float)
+            vals = pd.to_numeric(col, errors="coerce").astype(float).to_numpy()
             mask &= np.isclose(vals, float(value), rtol=0.0, atol=1e-12)   # NaN never matches
         else:
             raise TypeError(f"selection key {key}: unsupported value {value!r}")
@@ -53,7 +60,7 @@ def _mask(df: pd.DataFrame, keys: dict) -> np.ndarray:
 
 
 def runs_matching(df: pd.DataFrame, keys: dict) -> list[str]:
-    """Names (``run`` column) of the runs whose identity columns equal ``keys``, sorted."""
+    """Ids (``run`` column) of the runs whose config values equal ``keys``, sorted."""
     if df.empty:
         return []
     return sorted(df.loc[_mask(df, keys), "run"].unique())
@@ -91,7 +98,7 @@ def _load_robot(name: str):
 
 def robot_for(run: pd.DataFrame):
     """The built-in robot a run used (``robot.name``)."""
-    return _load_robot(str(run["robot.name"].iloc[0]))
+    return _load_robot(str(run["robot_name"].iloc[0]))
 
 
 def configurations(run: pd.DataFrame, robot) -> np.ndarray:
@@ -143,8 +150,8 @@ def monte_carlo_runs(df: pd.DataFrame) -> pd.DataFrame:
     seen = set()
     sub = df[_mask(df, keys)] if not df.empty else df
     for name, run in (sub.groupby("run", sort=True) if len(sub) else []):
-        ident = (str(run["controller.name"].iloc[0]), float(run["uncertainty.level"].iloc[0]),
-                 int(run["uncertainty.seed"].iloc[0]))
+        ident = (str(run["controller_name"].iloc[0]), float(run["uncertainty_level"].iloc[0]),
+                 int(run["uncertainty_seed"].iloc[0]))
         if ident[0] not in MC_CONTROLLERS or ident in seen:
             continue
         seen.add(ident)

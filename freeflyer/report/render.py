@@ -23,10 +23,8 @@ from pathlib import Path
 from urllib.parse import quote
 
 import numpy as np
-import pyarrow.parquet as pq
-import yaml
 
-from freeflyer.results.dataset import config_value, RESULTS_FILE, find_runs, load_results
+from freeflyer.results.dataset import find_runs, load_results
 from .animation import animate_pm4b
 from .claims import claims as compute_claims
 from .data import NotInDataset, load_extras, monte_carlo_table
@@ -67,36 +65,37 @@ def _jsonable(x):
 
 
 def scan_runs(root: Path) -> list[dict]:
-    """Every run directory under ``root`` with its status, message, identity, config and
-    provenance from the results file's metadata (``incomplete`` / ``corrupt`` when unreadable)."""
+    """Every run of the results folder ``root`` (its run records) with status, message, identity,
+    config and provenance; ``corrupt`` for an unreadable record, ``incomplete`` for samples
+    without a record (an interrupted run)."""
+    from freeflyer.results import records
+    from freeflyer.results.dataset import _orphans
+
     runs = []
-    for run_dir in find_runs(root):
-        name = str(run_dir.relative_to(root)) if run_dir != root else "."
-        entry = {"run": name, "status": "incomplete", "message": f"no {RESULTS_FILE} (not finished or interrupted)",
-                 "config": None, "git_commit": None, "package_versions": None, "date": None}
-        path = run_dir / RESULTS_FILE
-        if path.exists():
+    paths = find_runs(root)
+    for path in paths:
+        entry = {"run": path.stem, "status": "corrupt", "message": "", "config": None, "git_commit": None,
+                 "package_versions": None, "date": None}
+        try:
+            rec = records.read_record(path)
+        except Exception as exc:  # noqa: BLE001 -- any unreadable record is reported, not read
+            entry["message"] = f"{path.relative_to(root)}: {type(exc).__name__}: {exc}"
+        else:
             try:
-                raw = pq.read_schema(path).metadata or {}
-                meta = {k.decode()[len("freeflyer."):]: v.decode() for k, v in raw.items()
-                        if k.decode().startswith("freeflyer.")}
-                if "status" not in meta or "config" not in meta:
-                    raise ValueError("not a freeflyer results file (no status/config metadata)")
-            except Exception as exc:  # noqa: BLE001 -- any unreadable file is reported, not read
-                entry.update(status="corrupt", message=f"{type(exc).__name__}: {exc}")
-            else:
-                cfg = yaml.safe_load(meta["config"]) or {}
-                try:
-                    versions = json.loads(meta.get("package_versions", "{}"))
-                except ValueError:
-                    versions = {"raw": meta.get("package_versions")}
-                entry.update(status=meta["status"], message=meta.get("message", ""), config=meta["config"],
-                             git_commit=meta.get("git_commit"), package_versions=versions,
-                             date=_dt.datetime.fromtimestamp(path.stat().st_mtime, _dt.timezone.utc)
-                             .isoformat(timespec="seconds"))
-                entry.update({k: config_value(cfg, k) for k in _ID_KEYS})
+                versions = json.loads(rec.get("package_versions") or "{}")
+            except ValueError:
+                versions = {"raw": rec.get("package_versions")}
+            finished = rec.get("finished_at")
+            entry.update(status=rec["status"], message=rec.get("message") or "", config=rec.get("config") or None,
+                         git_commit=rec.get("git_commit"), package_versions=versions,
+                         date=finished.isoformat(timespec="seconds") if finished is not None else None)
+            entry.update({k: rec.get(k.replace(".", "_")) for k in _ID_KEYS})
         runs.append(entry)
-    return runs
+    for orphan in _orphans(Path(root), paths):
+        runs.append({"run": orphan.stem, "status": "incomplete",
+                     "message": f"{orphan.relative_to(root)}: samples without a run record (not finished or interrupted)",
+                     "config": None, "git_commit": None, "package_versions": None, "date": None})
+    return sorted(runs, key=lambda r: r["run"])
 
 
 def _fmt(v) -> str:

@@ -1,57 +1,199 @@
-"""The results dataset: a directory tree of ``results.parquet`` files, one per run, in
-Hive-style directories named by the run's overrides (``controller=tj/uncertainty.level=0.1/...``).
+"""The results dataset of a results folder (layout: :mod:`freeflyer.results.records`).
 
-:func:`load_results` reads them all into one DataFrame; :func:`results_dataset` gives the
-same files as a :mod:`pyarrow.dataset` (with Hive partitioning). A run directory without a
-complete results file, or with a file that cannot be read, is reported, never silently read.
+:func:`load_run_table` is the run table (one row per run, failed runs included);
+:func:`load_results` the samples of every run joined with their run's status and message, one
+row per sample; :func:`results_dataset` the same files as a :mod:`pyarrow.dataset`. A run record
+or samples file that cannot be read, or samples without a run record (an interrupted run), is
+reported by name, never silently read. Folders of the layout before issue 9 (one
+``results.parquet`` per run in override-named folders) are refused with how to convert them
+(:mod:`freeflyer.results.convert`).
 """
 from __future__ import annotations
 
-import json
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.dataset as pads
 import pyarrow.parquet as pq
-import yaml
 
-__all__ = ["RESULTS_FILE", "DatasetError", "config_value", "find_runs", "read_run", "load_results", "results_dataset",
-           "run_status", "IDENTITY_KEYS"]
+from freeflyer.results import records
 
-RESULTS_FILE = "results.parquet"
-# Config values every run carries as columns (besides the swept keys), typed as in the config.
-IDENTITY_KEYS = ("scenario.name", "robot.name", "controller.name", "controller.attitude_mode",
-                 "uncertainty.level", "uncertainty.seed", "planner.decel_ratio", "planner.grasp_misalignment_deg")
+__all__ = ["DatasetError", "config_value", "find_runs", "read_run", "load_run_table", "load_results",
+           "results_dataset", "run_status", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
+
+OLD_RESULTS_FILE = "results.parquet"   # the layout before issue 9
+# Config values the report selects runs by (``scenario.name`` is the column ``scenario_name``).
+IDENTITY_KEYS = ("scenario_name", "robot_name", "controller_name", "controller_attitude_mode",
+                 "uncertainty_level", "uncertainty_seed", "planner_decel_ratio", "planner_grasp_misalignment_deg")
+_RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
+_SAMPLES_GLOB = f"{records.SAMPLES_DIR}/*/*/*/*.parquet"
+
+
+# integer parameters stay integers when some runs have none (a config that did not compose)
+_INT_NULLABLE = {pa.int64(): pd.Int64Dtype()}
 
 
 class DatasetError(ValueError):
-    """A run directory that is incomplete or corrupt (the message names it)."""
+    """A results folder, run record or samples file that is incomplete or corrupt (the message names it)."""
 
 
-def find_runs(root) -> list[Path]:
-    """Every directory under ``root`` that is a run: it holds results.parquet or a Hydra
-    ``.hydra`` folder (a run that started). Sorted, so the order is reproducible."""
+def _check_root(root) -> Path:
     root = Path(root)
     if not root.is_dir():
         raise DatasetError(f"{root}: not a results directory")
-    runs = {p.parent for p in root.rglob(RESULTS_FILE)}
-    runs |= {p.parent for p in root.rglob(".hydra") if p.is_dir() and (p / "config.yaml").exists()}
-    return sorted(runs)
+    if not (root / records.RUNS_DIR).is_dir():
+        old = next(root.rglob(OLD_RESULTS_FILE), None)
+        if old is not None:
+            raise DatasetError(f"{root}: results in the old layout ({old.relative_to(root)}); convert them with "
+                               f"`python -m freeflyer.results.convert {root} NEW_DIR`")
+    return root
 
 
-def run_status(run_dir) -> str | None:
-    """The status recorded in a run's results file (ok / diverged / failed), or None when the
-    run has no complete results file (not started, interrupted, or corrupt)."""
-    path = Path(run_dir) / RESULTS_FILE
-    if not path.exists():
-        return None
+def find_runs(root) -> list[Path]:
+    """The run records under ``root`` (``runs/robot=*/scenario=*/controller=*/<run>.parquet``), sorted."""
+    return sorted(_check_root(root).glob(_RECORD_GLOB))
+
+
+def _orphans(root: Path, record_paths: list[Path]) -> list[Path]:
+    """Samples files with no run record: runs interrupted between the two writes (or in progress)."""
+    have = {p.relative_to(root / records.RUNS_DIR) for p in record_paths}
+    return [p for p in sorted(root.glob(_SAMPLES_GLOB)) if p.relative_to(root / records.SAMPLES_DIR) not in have]
+
+
+def _problem(on_error: str, problems: list[str], text: str) -> None:
+    if on_error == "raise":
+        raise DatasetError(text)
+    problems.append(text)
+
+
+def _warn(problems: list[str]) -> None:
+    if problems:
+        warnings.warn("skipped incomplete or corrupt runs: " + "; ".join(problems), stacklevel=3)
+
+
+def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[str]) -> pa.Table:
+    schema = records.run_schema()
+    if not paths:
+        return schema.empty_table()
+    try:   # one multi-threaded read of every record (10 000 runs: ~1 s)
+        return pads.dataset([str(p) for p in paths], schema=schema, format="parquet").to_table()
+    except Exception:  # noqa: BLE001 -- find the unreadable ones and report them by name
+        pass
+    good = []
+    for p in paths:
+        try:
+            table = pq.read_table(p)
+            if table.num_rows != 1 or "status" not in table.column_names:
+                raise ValueError("not a run record (needs one row with a status)")
+            good.append(str(p))
+        except Exception as exc:  # noqa: BLE001
+            _problem(on_error, problems, f"{p}: corrupt run record ({type(exc).__name__}: {exc})")
+    return pads.dataset(good, schema=schema, format="parquet").to_table() if good else schema.empty_table()
+
+
+def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:
+    """The run table: one row per run record under ``root`` (columns: README "Run table").
+
+    Parameters
+    ----------
+    on_error : {"raise", "skip"}
+        A corrupt record raises :class:`DatasetError` naming it, or is left out with a warning.
+    """
+    root = _check_root(root)
+    problems: list[str] = []
+    table = _read_records(root, find_runs(root), on_error, problems)
+    _warn(problems)
+    return table.to_pandas(maps_as_pydicts="strict", types_mapper=_INT_NULLABLE.get)
+
+
+def read_run(root, record: dict) -> pd.DataFrame:
+    """Samples of one run (a run-table row); DatasetError naming the file if missing or not
+    matching its record (rows, columns)."""
+    if not record.get("n_samples"):
+        return pd.DataFrame()
+    path = Path(root) / record["samples_path"]
     try:
-        meta = pq.read_schema(path).metadata or {}
-    except Exception:  # noqa: BLE001 -- any unreadable file is an incomplete run
+        table = pq.read_table(path)
+    except Exception as exc:  # noqa: BLE001
+        raise DatasetError(f"{path}: corrupt or missing samples file ({type(exc).__name__}: {exc})") from None
+    if table.num_rows != record["n_samples"] or ",".join(table.column_names) != record["samples_columns"]:
+        raise DatasetError(f"{path}: samples do not match the run record ({table.num_rows} rows, "
+                           f"record says {record['n_samples']})")
+    return table.to_pandas()
+
+
+def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
+    """Every run under ``root`` as one DataFrame, one row per output sample.
+
+    Columns: ``run`` (run id), ``status``, ``message``, every parameter column (typed as in the
+    run schema: ``uncertainty_level`` float, ``uncertainty_seed`` int ...), then the samples. A
+    run with no samples (failed before the first one) contributes one row with NaN samples.
+
+    Parameters
+    ----------
+    on_error : {"raise", "skip"}
+        A corrupt record or samples file, or samples without a record (an interrupted run),
+        raises :class:`DatasetError` naming it ("raise"), or is left out with a warning ("skip").
+    """
+    root = _check_root(root)
+    problems: list[str] = []
+    paths = find_runs(root)
+    for orphan in _orphans(root, paths):
+        _problem(on_error, problems, f"{orphan}: incomplete run (samples without a run record: interrupted)")
+    table = _read_records(root, paths, on_error, problems)
+    params = [c for c, _, _ in records.parameter_fields()]
+    head = ["run", "status", "message", *params]
+    runs = table.select(head).to_pandas(types_mapper=_INT_NULLABLE.get)
+    meta = table.select(["run", "n_samples", "samples_path", "samples_columns"]).to_pylist()
+    frames = []
+    for i, rec in enumerate(meta):
+        try:
+            frame = read_run(root, rec)
+        except DatasetError as exc:
+            _problem(on_error, problems, str(exc))
+            continue
+        ident = runs.iloc[[i]]
+        if frame.empty:
+            frames.append(ident.assign(t=np.nan))
+        else:
+            frame.insert(1, "status", ident["status"].iloc[0])
+            frame.insert(2, "message", ident["message"].iloc[0])
+            frames.append(frame)
+    _warn(problems)
+    if not frames:
+        return pd.DataFrame(columns=head)
+    return pd.concat(frames, ignore_index=True, sort=False)
+
+
+def results_dataset(root, what: str = "samples") -> pads.Dataset:
+    """The samples (``what="samples"``) or run records (``"runs"``) under ``root`` as a pyarrow
+    dataset with the Hive partitions ``robot``, ``scenario``, ``controller``; samples of
+    different scenario kinds are unified by column name."""
+    root = _check_root(root)
+    if what not in ("samples", "runs"):
+        raise ValueError(f"what: 'samples' or 'runs' (got {what!r})")
+    files = sorted(root.glob(_SAMPLES_GLOB if what == "samples" else _RECORD_GLOB))
+    base = root / (records.SAMPLES_DIR if what == "samples" else records.RUNS_DIR)
+    part = pads.partitioning(pa.schema([("robot", pa.string()), ("scenario", pa.string()),
+                                        ("controller", pa.string())]), flavor="hive")
+    if what == "runs":
+        schema = records.run_schema()
+    else:
+        schema = pa.unify_schemas([pq.read_schema(f) for f in files]) if files else pa.schema([])
+    schema = pa.unify_schemas([schema, part.schema])
+    return pads.dataset([str(f) for f in files], schema=schema, format="parquet", partitioning=part,
+                        partition_base_dir=str(base))
+
+
+def run_status(record_path) -> str | None:
+    """The status in a run record, or None when the record is missing or unreadable."""
+    try:
+        return records.read_record(record_path)["status"]
+    except Exception:  # noqa: BLE001
         return None
-    status = meta.get(b"freeflyer.status")
-    return status.decode() if status else None
 
 
 def config_value(cfg: dict, dotted: str):
@@ -62,87 +204,3 @@ def config_value(cfg: dict, dotted: str):
             return None
         node = node[part]
     return node
-
-
-def _swept_values(run_dir: Path, root: Path) -> dict[str, str]:
-    """key -> value text of the Hive-style directory names between ``root`` and ``run_dir``."""
-    out = {}
-    for part in run_dir.relative_to(root).parts:
-        if "=" in part:
-            key, value = part.split("=", 1)
-            out[key] = value
-    return out
-
-
-def read_run(run_dir, root=None) -> tuple[pd.DataFrame, dict]:
-    """Samples and metadata of one run. Raises DatasetError naming the directory if the run
-    is incomplete or its file corrupt."""
-    run_dir = Path(run_dir)
-    path = run_dir / RESULTS_FILE
-    if not path.exists():
-        raise DatasetError(f"{run_dir}: incomplete run (no {RESULTS_FILE}: not finished or interrupted)")
-    try:
-        table = pq.read_table(path)
-    except Exception as exc:  # noqa: BLE001
-        raise DatasetError(f"{path}: corrupt results file ({type(exc).__name__}: {exc})") from None
-    meta = {k.decode()[len("freeflyer."):]: v.decode() for k, v in (table.schema.metadata or {}).items()
-            if k.decode().startswith("freeflyer.")}
-    if "status" not in meta or "config" not in meta:
-        raise DatasetError(f"{path}: not a freeflyer results file (no status/config metadata)")
-    return table.to_pandas(), meta
-
-
-def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
-    """All runs under ``root`` as one DataFrame, one row per output sample.
-
-    Columns: ``run`` (directory relative to root), ``status``, ``message``, the identity keys
-    (:data:`IDENTITY_KEYS`) and every swept key (from the directory names), typed as in the
-    run's resolved config (floats stay floats), then the samples. A run with no samples
-    (failed before the first one) contributes one row with NaN samples.
-
-    Parameters
-    ----------
-    on_error : {"raise", "skip"}
-        An incomplete or corrupt run raises :class:`DatasetError` naming it ("raise"), or is
-        left out with a warning listing it ("skip").
-    """
-    import warnings
-
-    root = Path(root)
-    frames, problems = [], []
-    for run_dir in find_runs(root):
-        try:
-            frame, meta = read_run(run_dir, root)
-        except DatasetError as exc:
-            if on_error == "raise":
-                raise
-            problems.append(str(exc))
-            continue
-        cfg = yaml.safe_load(meta["config"]) or {}
-        ident = {"run": str(run_dir.relative_to(root)), "status": meta.get("status"), "message": meta.get("message", "")}
-        for key in IDENTITY_KEYS:
-            ident[key] = config_value(cfg, key)
-        for key, text in _swept_values(run_dir, root).items():
-            value = config_value(cfg, key)
-            # a config-group override (controller=tj) names an option: keep its name, not its content
-            ident[key] = text if value is None or isinstance(value, (dict, list)) else value
-        if frame.empty:
-            frame = pd.DataFrame({"t": [np.nan]})
-        for key, value in reversed(list(ident.items())):
-            frame.insert(0, key, [value] * len(frame))
-        frames.append(frame)
-    if problems:
-        warnings.warn("skipped incomplete or corrupt runs: " + "; ".join(problems), stacklevel=2)
-    if not frames:
-        return pd.DataFrame(columns=["run", "status", "message", *IDENTITY_KEYS])
-    out = pd.concat(frames, ignore_index=True, sort=False)
-    return out
-
-
-def results_dataset(root) -> pads.Dataset:
-    """The run files under ``root`` as a pyarrow dataset with Hive partitioning (partition
-    values come from the directory names; schemas of runs of one sweep agree)."""
-    root = Path(root)
-    files = [str(p / RESULTS_FILE) for p in find_runs(root) if (p / RESULTS_FILE).exists()]
-    return pads.dataset(files, format="parquet", partitioning=pads.partitioning(flavor="hive"),
-                        partition_base_dir=str(root))

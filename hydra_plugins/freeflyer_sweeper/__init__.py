@@ -1,16 +1,76 @@
-"""A Hydra sweeper for freeflyer's sweeps (Hydra loads sweepers only from ``hydra_plugins``)."""
+"""Hydra plugins of freeflyer (Hydra loads sweepers and launchers only from ``hydra_plugins``):
+the ``freeflyer`` sweeper and (``launcher``) the packed Submitit launchers."""
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+from typing import Any, List, Optional
+
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
+
+log = logging.getLogger(__name__)
 
 
-class ParallelValidationSweeper(BasicSweeper):
-    """Hydra's basic sweeper, validating one job of each batch instead of all of them.
+class FreeflyerSweeper(BasicSweeper):
+    """Hydra's basic sweeper (cartesian product of the swept values) with freeflyer's records.
 
-    The basic sweeper composes every job's config once in the main process, serially, before
-    the launcher composes it again in the workers: ~0.1 s a job, a third of a 100-run sweep.
-    All jobs of a sweep share the config but the swept values, so one composition catches
-    missing files and wrong keys; a job whose own value is bad fails in its worker and is
-    recorded as failed like any other failed run.
+    Every job is composed up front (:func:`freeflyer.pipelines.sweep.plan_jobs`): a config that
+    cannot be composed is recorded ``failed`` and the sweep goes on; complete runs are filtered
+    out before anything is submitted; after the launcher, runs without a record are recorded
+    ``timeout``/``error``; then one summary line, and exit status 1 when any run did not end ok
+    (``hydra.sweeper.nonzero_exit=false`` keeps 0). Hydra's ``multirun.yaml`` goes to
+    ``<sweep dir>/.hydra/`` where Parquet readers do not look.
     """
 
-    def validate_batch_is_legal(self, batch):
-        super().validate_batch_is_legal(list(batch)[:1])
+    def __init__(self, max_batch_size: Optional[int] = None, params: Optional[dict] = None,
+                 nonzero_exit: bool = True) -> None:
+        super().__init__(max_batch_size=max_batch_size, params=params)
+        self.nonzero_exit = nonzero_exit
+
+    def sweep(self, arguments: List[str]) -> Any:
+        from freeflyer.pipelines import sweep as sw
+        from freeflyer.results.records import HIDDEN_DIR
+
+        assert self.config is not None and self.launcher is not None and self.hydra_context is not None
+        parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
+        overrides = parser.parse_overrides(self._parse_config() + list(arguments))
+        jobs = [list(j) for batch in self.split_arguments(overrides, None) for j in batch]
+        root = Path(str(self.config.hydra.sweep.dir))
+        (root / HIDDEN_DIR).mkdir(parents=True, exist_ok=True)
+        OmegaConf.save(self.config, root / HIDDEN_DIR / "multirun.yaml")
+
+        plans = sw.plan_jobs(self.hydra_context.config_loader, self.config, jobs, root)
+        pending = [p for p in plans if p.state == "pending"]
+        n_invalid = sum(p.state == "invalid" for p in plans)
+        n_complete = sum(p.state == "complete" for p in plans)
+        print(f"sweep: {len(plans)} jobs: {len(pending)} to run, {n_complete} already complete, "
+              f"{n_invalid} with a bad config -> {root}", file=sys.stderr, flush=True)
+        for p in plans:
+            if p.state == "invalid":
+                print(f"  failed (config): {' '.join(p.overrides)}: {p.message}", file=sys.stderr)
+        sw.write_progress(root, plans)
+        size = self.max_batch_size or len(pending) or 1
+        returns = []
+        for start in range(0, len(pending), size):
+            batch = pending[start:start + size]
+            try:
+                results = list(self.launcher.launch([p.overrides for p in batch], initial_job_idx=start))
+            except Exception as exc:  # noqa: BLE001 -- the launcher itself failed: record, then report
+                log.error(f"launcher failed: {exc}")
+                results = [exc] * len(batch)
+            for plan, ret in zip(batch, results + [None] * (len(batch) - len(results))):
+                exc = ret if isinstance(ret, BaseException) else getattr(ret, "_return_value", None)
+                sw.record_unfinished(root, plan, exc if isinstance(exc, BaseException) else None,
+                                     log_path=getattr(ret, "log_path", None))
+            returns.append(results)
+        line, counts = sw.summarize(plans, root)
+        print(line, flush=True)
+        if self.nonzero_exit and any(s != "ok" for s in counts):
+            sys.exit(1)
+        return returns
+
+
+ParallelValidationSweeper = FreeflyerSweeper   # the name of earlier configs
