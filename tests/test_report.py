@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = str(ROOT / "conf")
 UNIT = re.compile(r"\(.+\)\s*$")   # every axis label ends with its unit in parentheses
 
-# (directory, overrides). Directories are Hive-style like a sweep's, except one with a
-# meaningless name: runs are selected by their identity columns, never by their path.
+# (label, overrides). All runs are recorded in one results folder (as a sweep's); runs are
+# selected by their config values, never by where their files are.
 RUNS = [
     ("scenario=pm_capture/controller=mb1/uncertainty.level=0.1",
      ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "sim.t_final=13"]),
@@ -47,16 +47,26 @@ TABLE1 = {"rows": [{"N": 2, "tj_us": 5.0, "mb1_us": 9.0}, {"N": 4, "tj_us": 8.0,
 def dataset(tmp_path_factory):
     root = tmp_path_factory.mktemp("results")
     register()
+    ids = {}
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        for rel, overrides in RUNS:
+        for label, overrides in RUNS:
             cfg = compose(config_name="run", overrides=overrides)
-            run_pipeline.run_job(cfg, root / rel, sweeping=True)
+            ids[label] = run_pipeline.run_job(cfg, root, sweeping=True, overrides=overrides)["record"].stem
     (root / "table1.json").write_text(json.dumps(TABLE1))
     (root / "selfcheck.json").write_text("{not json")
-    incomplete = root / "scenario=uy_deploy" / ".hydra"       # a run that started and never finished
-    incomplete.mkdir(parents=True)
-    (incomplete / "config.yaml").write_text("scenario: {name: uy_deploy}\n")
+    (root / "ids.json").write_text(json.dumps(ids))
+    # a run that was interrupted between its samples and its run record
+    (some,) = (root / "samples" / "robot=uy_3dof" / "scenario=uy_capture").glob("controller=rmrc/*.parquet")
+    incomplete = root / "samples" / "robot=uy_3dof" / "scenario=uy_deploy" / "controller=rmrc" / "0123456789ab.parquet"
+    incomplete.parent.mkdir(parents=True)
+    shutil.copy(some, incomplete)
     return root
+
+
+@pytest.fixture(scope="module")
+def ids(dataset):
+    """label of RUNS -> run id"""
+    return json.loads((dataset / "ids.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -238,7 +248,7 @@ def test_claims_are_measured_from_the_data(df, extras):
     assert ratio["holds"] == (10.0 <= e["tj"] / e["mb1"] <= 160.0)
     # change the data, the measurement follows
     doctored = df.copy()
-    tj = doctored["controller.name"].eq("tj") & doctored["uncertainty.level"].eq(0.1)
+    tj = doctored["controller_name"].eq("tj") & doctored["uncertainty_level"].eq(0.1)
     doctored.loc[tj, "ee_pos_err_arm1_ee"] *= 1000.0
     again = {c["id"]: c for c in claims(doctored, extras)}["pm_fig7_ee_error_ratio"]
     assert again["measured"]["ratio"] == pytest.approx(1000.0 * ratio["measured"]["ratio"])
@@ -281,13 +291,13 @@ def test_render_writes_the_report(rendered, dataset):
     assert not [p for p in out.rglob("*") if p.name.startswith(".") or p.suffix == ".tmp"]
 
 
-def test_runs_and_provenance_listed(rendered):
+def test_runs_and_provenance_listed(rendered, ids):
     res, out = rendered
     html = (out / "index.html").read_text()
     md = (out / "report.md").read_text()
     status = {r["run"]: r["status"] for r in res.runs}
-    assert status["scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]"] == "failed"
-    assert status["scenario=uy_deploy"] == "incomplete"
+    assert status[ids["scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]"]] == "failed"
+    assert status["0123456789ab"] == "incomplete"
     assert sum(s == "ok" for s in status.values()) == 6
     for text in (html, md):
         assert "beyond the arm&#x27;s reach" in text or "beyond the arm's reach" in text   # the failure's message
@@ -296,15 +306,16 @@ def test_runs_and_provenance_listed(rendered):
     commit = next(r["git_commit"] for r in res.runs if r["status"] == "ok")
     assert commit in html
     cfgs = sorted(p.name for p in (out / "configs").glob("*.yaml"))
-    assert len(cfgs) == 7 and "misc__run_a.yaml" in cfgs
-    assert "controller:" in (out / "configs" / "misc__run_a.yaml").read_text()
+    assert len(cfgs) == 7 and f"{ids['misc/run_a']}.yaml" in cfgs
+    assert "controller:" in (out / "configs" / f"{ids['misc/run_a']}.yaml").read_text()
     assert html.count("<details>") == len(res.runs)
 
 
 # ----------------------------------------------------------------------------- command line
 def test_cli_partial_dataset_and_missing_dir(dataset, tmp_path):
     partial = tmp_path / "partial"
-    for rel in ("scenario=pm_3d_singularity/controller=mb1", "scenario=pm_3d_singularity/controller=mb2"):
+    for tree in ("runs", "samples"):
+        rel = Path(tree, "robot=uy_3dof", "scenario=pm_3d_singularity")
         shutil.copytree(dataset / rel, partial / rel)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pipelines.report", f"hydra.run.dir={tmp_path / 'hydra'}"]

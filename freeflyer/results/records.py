@@ -157,8 +157,16 @@ def _cast(value, at: pa.DataType):
 
 
 def parameter_values(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
-    """column -> value (typed) of every parameter column; all None for a config that was not composed."""
-    return {col: (None if cfg is None else _cast(_get(cfg, path), at)) for col, path, at in parameter_fields()}
+    """column -> value (typed) of every parameter column; all None for a config that was not composed.
+    ``controller_kp/kd/ki`` are the gains the run used (``controller.gains_by_scenario.<scenario>``
+    when the scenario has its own)."""
+    out = {col: (None if cfg is None else _cast(_get(cfg, path), at)) for col, path, at in parameter_fields()}
+    by = (_get(cfg, ("controller", "gains_by_scenario")) or {}) if cfg is not None else {}
+    own = by.get(_get(cfg, ("scenario", "name"))) if isinstance(by, Mapping) else None
+    if isinstance(own, Mapping):
+        for key in ("kp", "kd", "ki"):
+            out[f"controller_{key}"] = _cast(own.get(key), pa.list_(pa.float64()))
+    return out
 
 
 # ------------------------------------------------------------------------------ metrics

@@ -8,7 +8,6 @@ skipped, the rest run. After the last requeue its unfinished runs are recorded `
 the sweeper (rerun by the next sweep). While the array runs, the submitting terminal shows
 runs done / total and an ETA, counted from the run records on disk.
 """
-from __future__ import annotations
 
 import logging
 import sys
