@@ -1,7 +1,13 @@
-"""Wall time of a 100-run pm_capture sweep through the CLI (issue target: <= 30 s on 2 cores).
+"""Sweep and results-dataset timings (issue 9 targets on 2 cores):
 
-    python benchmarks/bench_sweep.py
+* a 100-run pm_capture sweep through the CLI: <= 30 s wall;
+* building the run table of 10 000 runs (:func:`freeflyer.load_run_table`): <= 5 s;
+* the README's DuckDB query on the main job's runs folder: <= 1 s.
+
+    python benchmarks/bench_sweep.py [--runs-dir reports/paper/runs] [--skip-sweep]
 """
+import argparse
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -9,20 +15,68 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+QUERY = """SELECT controller_name, uncertainty_level, median(peak_ee_err) AS median_peak_ee_err, count(*) AS runs
+FROM read_parquet('{runs}/**/*.parquet') WHERE status = 'ok' GROUP BY ALL ORDER BY ALL"""
+
+
+def sweep_100(tmp: Path) -> tuple[float, str]:
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "scenario=pm_capture", "controller=mb1,tj",
+           "uncertainty.level=0.1", "uncertainty.seed=range(50)", f"hydra.sweep.dir={tmp}"]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode:
+        sys.exit(proc.stdout[-1000:] + proc.stderr[-2000:])
+    return wall, next(ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: "))
+
+
+def run_table_10k(source: Path, tmp: Path, n: int = 10_000) -> tuple[float, int]:
+    """Copies of one real run record under n ids (3 controllers), then the run table."""
+    import freeflyer
+
+    rec = next(source.glob("runs/*/*/*/*.parquet"))
+    for k in range(n):
+        d = tmp / "runs" / "robot=pm_planar_3arm" / "scenario=pm_capture" / f"controller={('mb1', 'mb2', 'tj')[k % 3]}"
+        if k < 3:
+            d.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(rec, d / f"{k:012x}.parquet")
+    t0 = time.perf_counter()
+    table = freeflyer.load_run_table(tmp)
+    return time.perf_counter() - t0, len(table)
+
+
+def duckdb_query(runs_dir: Path) -> tuple[float, int, int]:
+    import duckdb
+
+    con = duckdb.connect()
+    sql = QUERY.format(runs=runs_dir / "runs")
+    t0 = time.perf_counter()
+    rows = con.execute(sql).fetchall()
+    wall = time.perf_counter() - t0
+    n = con.execute(f"select count(*) from read_parquet('{runs_dir / 'runs'}/**/*.parquet')").fetchone()[0]
+    return wall, len(rows), n
 
 
 def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs-dir", type=Path, default=REPO / "reports" / "paper" / "runs",
+                    help="the main job's runs folder (python -m pipelines.paper)")
+    ap.add_argument("--skip-sweep", action="store_true")
+    args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "pipelines.run", "-m", "scenario=pm_capture", "controller=mb1,tj",
-               "uncertainty.level=0.1", "uncertainty.seed=range(50)", f"hydra.sweep.dir={tmp}"]
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        if proc.returncode:
-            sys.exit(proc.stderr[-2000:])
-        n = len(list(Path(tmp).rglob("results.parquet")))
-        print(f"{n}-run pm_capture sweep (20 s maneuvers, joblib, 1 worker per core): {wall:.1f} s wall, "
-              "including interpreter start and Hydra composition")
+        sweep_dir = Path(tmp, "sweep")
+        if not args.skip_sweep:
+            wall, summary = sweep_100(sweep_dir)
+            print(f"100-run pm_capture sweep (20 s maneuvers, joblib, 1 worker per core): {wall:.1f} s wall, "
+                  f"including interpreter start and Hydra composition\n  {summary}")
+        source = sweep_dir if sweep_dir.exists() else args.runs_dir
+        wall, n = run_table_10k(source, Path(tmp, "10k"))
+        print(f"run table of {n} runs (freeflyer.load_run_table): {wall:.2f} s")
+    if (args.runs_dir / "runs").is_dir():
+        wall, groups, n = duckdb_query(args.runs_dir)
+        print(f"README DuckDB query on {args.runs_dir} ({n} runs, {groups} groups): {wall * 1e3:.0f} ms")
+    else:
+        print(f"{args.runs_dir}: no runs/ folder (run python -m pipelines.paper first); DuckDB query not timed")
 
 
 if __name__ == "__main__":

@@ -80,7 +80,14 @@ def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: st
     the traceback on stderr. A single run re-raises the ValueError after recording it."""
     root = Path(root)
     t0 = time.perf_counter()
-    plain = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        plain = OmegaConf.to_container(cfg, resolve=True)
+    except Exception as exc:  # noqa: BLE001 -- e.g. an interpolation that does not resolve: a bad config
+        info = record_failure(None, root, "failed", f"config: {type(exc).__name__}: {exc}".splitlines()[0],
+                              overrides=overrides, log_path=log_path, t0=t0)
+        if not sweeping:
+            raise ValueError(info["message"]) from None
+        return info
     if sweeping:
         status, _ = records.record_state(root, plain, retry_failed=bool(cfg.get("retry_failed", False)))
         if status is not None:

@@ -169,24 +169,28 @@ def record_unfinished(root: Path, plan: JobPlan, exc: BaseException | None, log_
 
 
 def summarize(plans: Sequence[JobPlan], root: Path) -> tuple[str, dict[str, int]]:
-    """One line (n per status, skipped, where the run table is) and the counts by final status."""
+    """One line (n per status, skipped, where the run table is) and the counts by final status.
+    Reads the run table, which refreshes its cache for the readers that come next."""
+    import warnings
+
+    from freeflyer.results.dataset import load_run_table
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # a corrupt record of another sweep is not this sweep's business
+        table = load_run_table(root, on_error="skip")
+    recorded = dict(zip(table["run"], table["status"]))
     counts: dict[str, int] = {}
-    skipped = 0
+    skipped = dup = 0
     for p in plans:
-        status = p.status
         if p.state == "duplicate":
+            dup += 1
             continue
-        if p.state == "complete":
-            skipped += 1
-        elif p.record is not None:
-            try:
-                status = records.read_record(p.record)["status"]
-            except Exception:  # noqa: BLE001
-                status = "error"
-        counts[status or "error"] = counts.get(status or "error", 0) + 1
-    order = list(records.STATUSES)
-    parts = [f"{counts.get(s, 0)} {s}" for s in order if counts.get(s, 0) or s in ("ok", "failed", "error", "timeout")]
-    dup = sum(p.state == "duplicate" for p in plans)
+        skipped += p.state == "complete"
+        rid = p.run if p.cfg is not None else records.overrides_run_id(p.overrides)
+        status = recorded.get(rid, "error")
+        counts[status] = counts.get(status, 0) + 1
+    parts = [f"{counts.get(s, 0)} {s}" for s in records.STATUSES
+             if counts.get(s, 0) or s in ("ok", "failed", "error", "timeout")]
     line = (f"sweep: {len(plans) - dup} runs: {', '.join(parts)}; {skipped} skipped (complete)"
             + (f", {dup} duplicate jobs" if dup else "") + f"; run table: {Path(root) / records.RUNS_DIR}")
     return line, counts

@@ -309,3 +309,29 @@ def test_objective_of_a_run_that_did_not_end_ok_is_a_clear_failure(tmp_path):
     path = records.write_failure(tmp_path, [], "diverged", "t = 3.000 s: speed above 1e3", cfg)
     with pytest.raises(ObjectiveError, match="ended diverged .*speed above"):
         objective({"record": path}, "peak_ee_err")
+
+
+def test_main_job_runs_folder_passes_the_readers(tmp_path):
+    """The main job (pipelines.paper) records its runs like a sweep: a few of its runs, shortened."""
+    import duckdb
+    import polars as pl
+    import yaml
+
+    from freeflyer.pipelines import paper
+
+    listed = yaml.safe_load((REPO / "conf/paper.yaml").read_text())["runs"]
+    picked = [listed[0], listed[1], next(o for o in listed if "scenario=uy_capture" in o),
+              next(o for o in listed if "scenario=uy_deploy" in o),
+              next(o for o in paper.study_runs(REPO / "conf/experiment/uncertainty_study.yaml", 1)
+                   if "controller=mb1" in o and "uncertainty.level=0.1" in o)]   # = listed[0]
+    jobs = [list(o) + ["sim.t_final=0.5"] for o in picked]
+    statuses = [paper._job(o, str(tmp_path))[1] for o in jobs]
+    assert statuses.count("ok") == len(jobs) - 1 and "skipped" in statuses   # the study's mb1/0.1/seed 0 run is Fig. 4's
+    runs = f"{tmp_path}/runs/**/*.parquet"
+    n = len(jobs) - 1
+    assert duckdb.connect().execute(f"select count(*) from read_parquet('{runs}')").fetchone()[0] == n
+    assert pl.scan_parquet(runs).select(pl.len()).collect().item() == n
+    assert pads.dataset(tmp_path / "runs", partitioning="hive").count_rows() == n == len(pd.read_parquet(tmp_path / "runs"))
+    samples = duckdb.connect().execute(f"select count(distinct run) from read_parquet('{tmp_path}/samples/**/*.parquet', "
+                                       "union_by_name=true)").fetchone()[0]
+    assert samples == n == load_results(tmp_path).run.nunique()

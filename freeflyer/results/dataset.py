@@ -10,6 +10,7 @@ reported by name, never silently read. Folders of the layout before issue 9 (one
 """
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -20,6 +21,7 @@ import pyarrow.dataset as pads
 import pyarrow.parquet as pq
 
 from freeflyer.results import records
+from freeflyer.results.writer import write_table_atomic
 
 __all__ = ["DatasetError", "config_value", "find_runs", "read_run", "load_run_table", "load_results",
            "results_dataset", "run_status", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
@@ -29,6 +31,7 @@ OLD_RESULTS_FILE = "results.parquet"   # the layout before issue 9
 IDENTITY_KEYS = ("scenario_name", "robot_name", "controller_name", "controller_attitude_mode",
                  "uncertainty_level", "uncertainty_seed", "planner_decel_ratio", "planner_grasp_misalignment_deg")
 _RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
+_CACHE = Path(records.HIDDEN_DIR, "run_table.parquet")   # see _run_table
 _SAMPLES_GLOB = f"{records.SAMPLES_DIR}/*/*/*/*.parquet"
 
 
@@ -75,23 +78,103 @@ def _warn(problems: list[str]) -> None:
 
 
 def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[str]) -> pa.Table:
+    """The records at ``paths`` (with a ``_path`` column relative to ``root/runs``); unreadable
+    ones are reported by name."""
     schema = records.run_schema()
+    base = root / records.RUNS_DIR
+
+    def tagged(table, names):
+        return table.append_column("_path", pa.array([str(Path(n).relative_to(base)) for n in names], pa.string()))
+
     if not paths:
-        return schema.empty_table()
-    try:   # one multi-threaded read of every record (10 000 runs: ~1 s)
-        return pads.dataset([str(p) for p in paths], schema=schema, format="parquet").to_table()
+        return tagged(schema.empty_table(), [])
+    names = [str(p) for p in paths]
+    try:   # one multi-threaded read of every record
+        table = pads.dataset(names, schema=schema, format="parquet").to_table()
+        if table.num_rows == len(names):
+            return tagged(table, names)
     except Exception:  # noqa: BLE001 -- find the unreadable ones and report them by name
         pass
-    good = []
-    for p in paths:
+    good, tables = [], []
+    for p in names:
         try:
             table = pq.read_table(p)
             if table.num_rows != 1 or "status" not in table.column_names:
                 raise ValueError("not a run record (needs one row with a status)")
-            good.append(str(p))
+            good.append(p)
         except Exception as exc:  # noqa: BLE001
             _problem(on_error, problems, f"{p}: corrupt run record ({type(exc).__name__}: {exc})")
-    return pads.dataset(good, schema=schema, format="parquet").to_table() if good else schema.empty_table()
+    table = pads.dataset(good, schema=schema, format="parquet").to_table() if good else schema.empty_table()
+    return tagged(table, good)
+
+
+def _listing(root: Path) -> dict[str, tuple[int, int]]:
+    """relative path -> (mtime_ns, size) of every run record (fixed depth: three partition folders)."""
+    out = {}
+    base = root / records.RUNS_DIR
+
+    def dirs(path):
+        try:
+            return [e for e in os.scandir(path) if e.is_dir() and "=" in e.name]
+        except OSError:
+            return []
+
+    for robot in dirs(base):
+        for scenario in dirs(robot.path):
+            for controller in dirs(scenario.path):
+                for e in os.scandir(controller.path):
+                    if e.name.endswith(".parquet") and not e.name.startswith((".", "_")):
+                        st = e.stat()
+                        out[f"{robot.name}/{scenario.name}/{controller.name}/{e.name}"] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
+    """The run records under ``root`` as one table, sorted by path.
+
+    Reading 10 000 one-row files costs ~1 ms each (72 column chunks per file), so the table is
+    kept in ``<root>/.hydra/run_table.parquet``, where Parquet readers do not look: each call lists
+    the records (name, mtime, size) and reads only those that are new or changed since the
+    cache was written (a sweep's summary refreshes it). The cache is never trusted beyond that
+    check; a results folder that cannot be written just goes without."""
+    listing = _listing(root)
+    cache_path = root / _CACHE
+    cached = None
+    try:
+        cached = pq.read_table(cache_path)
+        if cached.schema.remove_metadata() != _cache_schema():
+            cached = None
+    except Exception:  # noqa: BLE001 -- no, an old or a damaged cache: read the records themselves
+        cached = None
+    keep, seen = [], set()
+    if cached is not None:
+        for i, (path, mtime, size) in enumerate(zip(cached.column("_path").to_pylist(),
+                                                   cached.column("_mtime_ns").to_pylist(),
+                                                   cached.column("_size").to_pylist())):
+            if listing.get(path) == (mtime, size):
+                keep.append(i)
+                seen.add(path)
+    fresh = sorted(p for p in listing if p not in seen)
+    parts = [cached.take(pa.array(keep, pa.int64()))] if keep else []
+    if fresh:
+        table = _read_records(root, [root / records.RUNS_DIR / p for p in fresh], on_error, problems)
+        names = table.column("_path").to_pylist()
+        table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
+        table = table.append_column("_size", pa.array([listing[p][1] for p in names], pa.int64()))
+        parts.append(table.select(_cache_schema().names))
+    full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
+    full = full.sort_by("_path")
+    if fresh or (cached is not None and len(keep) != cached.num_rows) or (cached is None and full.num_rows):
+        try:
+            write_table_atomic(cache_path, full)
+        except OSError:
+            pass
+    return full.drop_columns(["_path", "_mtime_ns", "_size"])
+
+
+def _cache_schema() -> pa.Schema:
+    return records.run_schema().append(pa.field("_path", pa.string())).append(
+        pa.field("_mtime_ns", pa.int64())).append(pa.field("_size", pa.int64()))
 
 
 def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:
@@ -104,7 +187,7 @@ def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:
     """
     root = _check_root(root)
     problems: list[str] = []
-    table = _read_records(root, find_runs(root), on_error, problems)
+    table = _run_table(root, on_error, problems)
     _warn(problems)
     return table.to_pandas(maps_as_pydicts="strict", types_mapper=_INT_NULLABLE.get)
 
@@ -143,7 +226,7 @@ def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
     paths = find_runs(root)
     for orphan in _orphans(root, paths):
         _problem(on_error, problems, f"{orphan}: incomplete run (samples without a run record: interrupted)")
-    table = _read_records(root, paths, on_error, problems)
+    table = _run_table(root, on_error, problems)
     params = [c for c, _, _ in records.parameter_fields()]
     head = ["run", "status", "message", *params]
     runs = table.select(head).to_pandas(types_mapper=_INT_NULLABLE.get)
