@@ -107,6 +107,8 @@ def main(cfg: DictConfig) -> None:
     write_json_atomic(runs_dir / "selfcheck.json", {"checks": checks, "limits": SELF_CHECK_LIMITS, "failed": failed_checks})
 
     jobs = [list(o) for o in cfg.runs] + study_runs(REPO / cfg.study, int(cfg.study_seeds))
+    # the figures' runs are also study runs (MB1/TJ/MB2 at 10 %, seed 0): run each once
+    jobs = [list(o) for o in dict.fromkeys(tuple(sorted(o)) for o in jobs)]
     counts = run_all(jobs, runs_dir, workers)
     print(f"runs: {sum(counts.values())} ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
 

@@ -44,22 +44,24 @@ def _log_path() -> str | None:
         return None
 
 
-def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None) -> dict:
+def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None,
+            plain: dict | None = None) -> dict:
     """Run one maneuver and record it under ``root``; returns the run's info (status, message,
-    record path). A ValueError (bad settings) propagates; the caller decides how to record it."""
+    record path, run-table row). A ValueError (bad settings) propagates; the caller decides how
+    to record it. ``plain``: ``cfg`` resolved, when the caller has it."""
     from freeflyer.scenarios.maneuver import run_maneuver
 
     t0 = time.perf_counter() if t0 is None else t0
-    plain = OmegaConf.to_container(cfg, resolve=True)
+    plain = OmegaConf.to_container(cfg, resolve=True) if plain is None else plain
     fmu_path = None
     if cfg.sim.plant == "fmu":  # the plant FMU (built once from the true robot, cached)
         from freeflyer.fmu.builder import cached_fmu
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
-    record = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
-                               wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
-    return {**info, "record": record}
+    record, row = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
+                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
+    return {**info, "record": record, "row": row}
 
 
 def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str, *, overrides=(),
@@ -94,7 +96,7 @@ def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: st
             rec_path, _ = records.record_paths(root, plain, records.run_id(plain))
             return {"status": status, "message": "complete", "record": rec_path, "skipped": True}
     try:
-        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0)
+        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0, plain=plain)
     except ValueError as exc:
         info = record_failure(cfg, root, "failed", str(exc), overrides=overrides, log_path=log_path, t0=t0)
         if not sweeping:
@@ -108,7 +110,7 @@ def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: st
 
 def objective(info: dict, metric: str) -> float:
     """``metric`` of the run's record; ObjectiveError when the run did not end ok or it is NaN."""
-    rec = records.read_record(info["record"])
+    rec = info.get("row") or records.read_record(info["record"])
     if rec["status"] != "ok":
         raise ObjectiveError(f"run {rec['run']} ended {rec['status']} ({rec['message']}): no objective {metric}")
     if metric not in rec:

@@ -13,10 +13,11 @@ Composition is Hydra's for each distinct set of config-group choices (``controll
 """
 from __future__ import annotations
 
+import copy
 import json
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
@@ -25,7 +26,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.results import records
 
-__all__ = ["JobPlan", "plan_jobs", "record_unfinished", "summarize", "SweepProgress", "progress_line",
+__all__ = ["JobPlan", "plan_jobs", "record_unfinished", "finish", "summarize", "SweepProgress", "progress_line",
            "register_sweeper", "PROGRESS_FILE"]
 
 PROGRESS_FILE = "progress.json"   # in <root>/.hydra/
@@ -34,7 +35,7 @@ PROGRESS_FILE = "progress.json"   # in <root>/.hydra/
 @dataclass
 class JobPlan:
     """One job of a sweep: its overrides, composed config (None if it could not be composed),
-    run id, record path and state ``pending`` / ``complete`` / ``invalid``."""
+    run id, record path and state ``pending`` / ``complete`` / ``invalid`` / ``duplicate``."""
     overrides: list[str]
     cfg: Optional[dict] = None
     run: str = ""
@@ -42,7 +43,6 @@ class JobPlan:
     state: str = "pending"
     status: Optional[str] = None
     message: str = ""
-    extra: dict = field(default_factory=dict)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -70,50 +70,79 @@ def _task_dict(cfg: DictConfig) -> dict:
             for k in cfg if k != "hydra"}
 
 
+def _set_path(plain: dict, key: str, value) -> None:
+    parts = key.split(".")
+    node = plain
+    for part in parts[:-1]:
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    if isinstance(node, list):
+        node[int(parts[-1])] = value
+    else:
+        node[parts[-1]] = value
+
+
+class _Base:
+    """A composition for one set of structural overrides: the task config (typed, to validate
+    value overrides on) and its resolved plain dict (to copy per job)."""
+
+    def __init__(self, cfg: DictConfig):
+        self.task = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+        self.plain = _task_dict(cfg)
+        self.choices = dict(cfg.hydra.runtime.choices)
+        # an interpolation could make one value depend on another: then copy and resolve per job
+        self.plain_ok = "${" not in OmegaConf.to_yaml(self.task)
+
+    def job(self, fast) -> dict:
+        if not self.plain_ok or any(isinstance(ov.value(), dict) for ov in fast):
+            cfg = self.task.copy()
+            for ov in fast:
+                OmegaConf.update(cfg, ov.get_key_element(), ov.value(), merge=True)
+            return _task_dict(cfg)
+        plain = copy.deepcopy(self.plain)
+        for ov in fast:   # validated and converted (0 -> 0.0 for a float) by the typed config
+            key = ov.get_key_element()
+            OmegaConf.update(self.task, key, ov.value(), merge=True)
+            value = OmegaConf.select(self.task, key)
+            _set_path(plain, key, OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value)
+        return plain
+
+
 def compose_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]]) -> list[tuple[Any, str]]:
     """(task config dict or None, error message) of each job, as the launcher's workers will compose it."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     parser = OverridesParser.create(config_loader=config_loader)
-    base_cache: dict[tuple, Any] = {}
+    master_choices = dict(master.hydra.runtime.choices)
+    bases: dict[tuple, Any] = {}
+    parsed_once: dict[str, Any] = {}   # jobs of a sweep share most override strings: parse each once
     out = []
     for job in jobs:
         try:
-            parsed = parser.parse_overrides(list(job))
+            for text in job:
+                if text not in parsed_once:
+                    (parsed_once[text],) = parser.parse_overrides([text])
+            parsed = [parsed_once[text] for text in job]
         except Exception as exc:  # noqa: BLE001
             out.append((None, _one_line(exc)))
             continue
         # structure: every override that is not a plain value change (groups, +/~, hydra.*)
-        probe = base_cache.get(())
-        if probe is None:
-            try:
-                probe = base_cache[()] = config_loader.load_sweep_config(master, [])
-            except Exception as exc:  # noqa: BLE001
-                probe = base_cache[()] = exc
-        choices = dict(probe.hydra.runtime.choices) if isinstance(probe, DictConfig) else {}
-        fast = [ov for ov in parsed if isinstance(probe, DictConfig) and _is_fast(ov, choices, probe)]
+        fast = [ov for ov in parsed if _is_fast(ov, master_choices, master)]
         slow = tuple(ov.input_line for ov in parsed if ov not in fast)
-        base = base_cache.get(slow)
+        base = bases.get(slow)
         if base is None:
             try:
-                base = base_cache[slow] = config_loader.load_sweep_config(master, list(slow))
+                base = bases[slow] = _Base(config_loader.load_sweep_config(master, list(slow)))
             except Exception as exc:  # noqa: BLE001 -- recorded for every job with this structure
-                base = base_cache[slow] = exc
+                base = bases[slow] = exc
         if isinstance(base, Exception):
             out.append((None, _one_line(base)))
             continue
-        if fast and not all(_is_fast(ov, dict(base.hydra.runtime.choices), base) for ov in fast):
-            try:   # a key only some group choice has: compose it the slow way
-                cfg = config_loader.load_sweep_config(master, list(job))
-                out.append((_task_dict(cfg), ""))
-            except Exception as exc:  # noqa: BLE001
-                out.append((None, _one_line(exc)))
-            continue
         try:
-            cfg = base.copy()
-            for ov in fast:
-                OmegaConf.update(cfg, ov.get_key_element(), ov.value(), merge=True)
-            out.append((_task_dict(cfg), ""))
+            if fast and not all(_is_fast(ov, base.choices, base.task) for ov in fast):
+                # a key only some group choice has: compose it the slow way
+                out.append((_task_dict(config_loader.load_sweep_config(master, list(job))), ""))
+            else:
+                out.append((base.job(fast), ""))
         except Exception as exc:  # noqa: BLE001 -- a wrong type or value: recorded, the sweep goes on
             out.append((None, _one_line(exc)))
     return out
@@ -156,10 +185,13 @@ def record_unfinished(root: Path, plan: JobPlan, exc: BaseException | None, log_
     """Record a launched run that left no readable record: ``timeout`` when the launcher reports
     the cluster time limit, else ``error`` (both rerun by the next sweep). Returns the status."""
     try:
-        rec = records.read_record(plan.record)
-        return rec["status"]
+        return records.read_record(plan.record)["status"]
     except Exception:  # noqa: BLE001 -- no or corrupt record: the job did not finish
         pass
+    return _record_unfinished(root, plan, exc, log_path)
+
+
+def _record_unfinished(root: Path, plan: JobPlan, exc: BaseException | None, log_path: str | None) -> str:
     status = "timeout" if _timeout_like(exc) else "error"
     message = ("reached the time limit" if status == "timeout" else "no record written") + \
         (f": {_one_line(exc)}" if exc is not None else " (worker killed?)")
@@ -168,9 +200,8 @@ def record_unfinished(root: Path, plan: JobPlan, exc: BaseException | None, log_
     return status
 
 
-def summarize(plans: Sequence[JobPlan], root: Path) -> tuple[str, dict[str, int]]:
-    """One line (n per status, skipped, where the run table is) and the counts by final status.
-    Reads the run table, which refreshes its cache for the readers that come next."""
+def _recorded(root: Path) -> dict[str, str]:
+    """run id -> status of the run table (refreshing its cache for the readers that come next)."""
     import warnings
 
     from freeflyer.results.dataset import load_run_table
@@ -178,7 +209,22 @@ def summarize(plans: Sequence[JobPlan], root: Path) -> tuple[str, dict[str, int]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")   # a corrupt record of another sweep is not this sweep's business
         table = load_run_table(root, on_error="skip")
-    recorded = dict(zip(table["run"], table["status"]))
+    return dict(zip(table["run"], table["status"]))
+
+
+def finish(plans: Sequence[JobPlan], root: Path, outcomes: dict[int, tuple]) -> tuple[str, dict[str, int]]:
+    """After the launcher: record launched runs that left no record (``outcomes``: plan index ->
+    (exception or None, log path)), then :func:`summarize`."""
+    recorded = _recorded(root)
+    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and p.run not in recorded]
+    for i, plan in missing:
+        _record_unfinished(root, plan, *outcomes[i])
+    return summarize(plans, root, _recorded(root) if missing else recorded)
+
+
+def summarize(plans: Sequence[JobPlan], root: Path, recorded: dict[str, str] | None = None) -> tuple[str, dict[str, int]]:
+    """One line (n per status, skipped, where the run table is) and the counts by final status."""
+    recorded = _recorded(root) if recorded is None else recorded
     counts: dict[str, int] = {}
     skipped = dup = 0
     for p in plans:

@@ -2,7 +2,6 @@
 Parquet client reads it (DuckDB, Polars, pyarrow.dataset, pandas) with typed parameters, the
 README's queries against load_results, what a rerun does with each status, bad configs recorded,
 Submitit with several runs per array element, an Optuna study."""
-import json
 import os
 import re
 import shutil

@@ -95,7 +95,7 @@ def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[s
             return tagged(table, names)
     except Exception:  # noqa: BLE001 -- find the unreadable ones and report them by name
         pass
-    good, tables = [], []
+    good = []
     for p in names:
         try:
             table = pq.read_table(p)

@@ -291,8 +291,9 @@ def _samples_table(rid: str, params: dict, frame: pd.DataFrame) -> pa.Table:
 
 def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[str, Any], *,
               overrides=(), wall_time_s: float = math.nan, log_path: str | None = None,
-              config_yaml: str = "") -> Path:
-    """Write run ``cfg``'s samples (when it has any), then its run record; returns the record path."""
+              config_yaml: str = "") -> tuple[Path, dict]:
+    """Write run ``cfg``'s samples (when it has any), then its run record; returns the record's
+    path and its row."""
     rid = run_id(cfg)
     record, samples = record_paths(root, cfg, rid)
     params = parameter_values(cfg)
@@ -309,7 +310,7 @@ def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[s
            "n_samples": len(frame), "t_end": t_end, "wall_time_s": float(wall_time_s),
            "log_path": log_path, "config": config_yaml,
            "samples_path": str(samples.relative_to(root)) if len(frame) else None, "samples_columns": columns}
-    return _write_record(record, row)
+    return _write_record(record, row), row
 
 
 def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, Any] | None = None, *,

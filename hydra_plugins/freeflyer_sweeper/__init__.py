@@ -53,6 +53,8 @@ class FreeflyerSweeper(BasicSweeper):
                 print(f"  failed (config): {' '.join(p.overrides)}: {p.message}", file=sys.stderr)
         sw.write_progress(root, plans)
         size = self.max_batch_size or len(pending) or 1
+        index = {id(p): i for i, p in enumerate(plans)}
+        outcomes: dict[int, tuple] = {}   # plan index -> (exception or None, Submitit log)
         returns = []
         for start in range(0, len(pending), size):
             batch = pending[start:start + size]
@@ -63,10 +65,10 @@ class FreeflyerSweeper(BasicSweeper):
                 results = [exc] * len(batch)
             for plan, ret in zip(batch, results + [None] * (len(batch) - len(results))):
                 exc = ret if isinstance(ret, BaseException) else getattr(ret, "_return_value", None)
-                sw.record_unfinished(root, plan, exc if isinstance(exc, BaseException) else None,
-                                     log_path=getattr(ret, "log_path", None))
+                outcomes[index[id(plan)]] = (exc if isinstance(exc, BaseException) else None,
+                                             getattr(ret, "log_path", None))
             returns.append(results)
-        line, counts = sw.summarize(plans, root)
+        line, counts = sw.finish(plans, root, outcomes)
         print(line, flush=True)
         if self.nonzero_exit and any(s != "ok" for s in counts):
             sys.exit(1)
