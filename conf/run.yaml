@@ -21,7 +21,7 @@ hydra:
     dir: outputs/run/${now:%Y-%m-%d_%H-%M-%S}    # the results folder of a single run
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}       # the results folder of a sweep
-    subdir: .hydra/jobs/${hydra.job.num}         # Hydra's job folder (empty): hidden from Parquet readers
+    subdir: .hydra/job     # every job's Hydra working folder (nothing is written there): hidden from readers
   output_subdir: null   # the run record keeps the resolved config and the overrides
   callbacks:
     progress:

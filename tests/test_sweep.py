@@ -334,3 +334,13 @@ def test_main_job_runs_folder_passes_the_readers(tmp_path):
     samples = duckdb.connect().execute(f"select count(distinct run) from read_parquet('{tmp_path}/samples/**/*.parquet', "
                                        "union_by_name=true)").fetchone()[0]
     assert samples == n == load_results(tmp_path).run.nunique()
+
+
+def test_single_run_that_does_not_end_ok_exits_nonzero(tmp_path):
+    """RMRC stopping at a singular J* (a run that starts, then fails): exit 1 and a record."""
+    proc = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=uy_capture", "sim.t_final=0.5",
+                           "controller.min_manipulability=100", f"hydra.run.dir={tmp_path}"],
+                          capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert proc.returncode == 1 and proc.stdout.startswith("failed: "), proc.stdout + proc.stderr
+    (row,) = load_run_table(tmp_path).itertuples()
+    assert row.status == "failed" and "singular" in row.message

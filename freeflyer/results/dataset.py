@@ -108,8 +108,10 @@ def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[s
     return tagged(table, good)
 
 
-def _listing(root: Path) -> dict[str, tuple[int, int]]:
-    """relative path -> (mtime_ns, size) of every run record (fixed depth: three partition folders)."""
+def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
+    """relative path -> (mtime_ns, size, inode) of every run record (fixed depth: three partition
+    folders). A rewritten record is a new file (atomic rename): its inode changes even where the
+    filesystem's mtime is coarse."""
     out = {}
     base = root / records.RUNS_DIR
 
@@ -125,7 +127,8 @@ def _listing(root: Path) -> dict[str, tuple[int, int]]:
                 for e in os.scandir(controller.path):
                     if e.name.endswith(".parquet") and not e.name.startswith((".", "_")):
                         st = e.stat()
-                        out[f"{robot.name}/{scenario.name}/{controller.name}/{e.name}"] = (st.st_mtime_ns, st.st_size)
+                        out[f"{robot.name}/{scenario.name}/{controller.name}/{e.name}"] = (
+                            st.st_mtime_ns, st.st_size, st.st_ino)
     return out
 
 
@@ -134,7 +137,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
 
     Reading 10 000 one-row files costs ~1 ms each (72 column chunks per file), so the table is
     kept in ``<root>/.hydra/run_table.parquet``, where Parquet readers do not look: each call lists
-    the records (name, mtime, size) and reads only those that are new or changed since the
+    the records (name, mtime, size, inode) and reads only those that are new or changed since the
     cache was written (a sweep's summary refreshes it). The cache is never trusted beyond that
     check; a results folder that cannot be written just goes without."""
     listing = _listing(root)
@@ -148,10 +151,10 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         cached = None
     keep, seen = [], set()
     if cached is not None:
-        for i, (path, mtime, size) in enumerate(zip(cached.column("_path").to_pylist(),
-                                                   cached.column("_mtime_ns").to_pylist(),
-                                                   cached.column("_size").to_pylist())):
-            if listing.get(path) == (mtime, size):
+        for i, key in enumerate(zip(cached.column("_path").to_pylist(), cached.column("_mtime_ns").to_pylist(),
+                                    cached.column("_size").to_pylist(), cached.column("_ino").to_pylist())):
+            path = key[0]
+            if listing.get(path) == key[1:]:
                 keep.append(i)
                 seen.add(path)
     fresh = sorted(p for p in listing if p not in seen)
@@ -161,6 +164,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         names = table.column("_path").to_pylist()
         table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
         table = table.append_column("_size", pa.array([listing[p][1] for p in names], pa.int64()))
+        table = table.append_column("_ino", pa.array([listing[p][2] for p in names], pa.int64()))
         parts.append(table.select(_cache_schema().names))
     full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
     full = full.sort_by("_path")
@@ -169,12 +173,14 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
             write_table_atomic(cache_path, full)
         except OSError:
             pass
-    return full.drop_columns(["_path", "_mtime_ns", "_size"])
+    return full.drop_columns(["_path", "_mtime_ns", "_size", "_ino"])
 
 
 def _cache_schema() -> pa.Schema:
-    return records.run_schema().append(pa.field("_path", pa.string())).append(
-        pa.field("_mtime_ns", pa.int64())).append(pa.field("_size", pa.int64()))
+    schema = records.run_schema()
+    for name, t in (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64())):
+        schema = schema.append(pa.field(name, t))
+    return schema
 
 
 def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:
