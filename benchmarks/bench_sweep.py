@@ -30,19 +30,31 @@ def sweep_100(tmp: Path) -> tuple[float, str]:
     return wall, next(ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: "))
 
 
-def run_table_10k(source: Path, tmp: Path, n: int = 10_000) -> tuple[float, int]:
-    """Copies of one real run record under n ids (3 controllers), then the run table."""
+def run_table_10k(source: Path, tmp: Path, n: int = 10_000) -> tuple[float, float, float, int]:
+    """Copies of one real run record under n ids (3 controllers); the run table built without
+    its cache (every record read), then after 100 more records (what a sweep's summary does:
+    only those are read), then again (what a reader after a sweep does)."""
     import freeflyer
 
     rec = next(source.glob("runs/*/*/*/*.parquet"))
-    for k in range(n):
-        d = tmp / "runs" / "robot=pm_planar_3arm" / "scenario=pm_capture" / f"controller={('mb1', 'mb2', 'tj')[k % 3]}"
-        if k < 3:
+
+    def copies(start, stop):
+        for k in range(start, stop):
+            d = tmp / "runs" / "robot=pm_planar_3arm" / "scenario=pm_capture" / f"controller={('mb1', 'mb2', 'tj')[k % 3]}"
             d.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(rec, d / f"{k:012x}.parquet")
+            shutil.copyfile(rec, d / f"{k:012x}.parquet")
+
+    copies(0, n - 100)
+    t0 = time.perf_counter()
+    freeflyer.load_run_table(tmp)
+    cold = time.perf_counter() - t0
+    copies(n - 100, n)
+    t0 = time.perf_counter()
+    freeflyer.load_run_table(tmp)
+    refresh = time.perf_counter() - t0
     t0 = time.perf_counter()
     table = freeflyer.load_run_table(tmp)
-    return time.perf_counter() - t0, len(table)
+    return cold, refresh, time.perf_counter() - t0, len(table)
 
 
 def duckdb_query(runs_dir: Path) -> tuple[float, int, int]:
@@ -70,8 +82,9 @@ def main():
             print(f"100-run pm_capture sweep (20 s maneuvers, joblib, 1 worker per core): {wall:.1f} s wall, "
                   f"including interpreter start and Hydra composition\n  {summary}")
         source = sweep_dir if sweep_dir.exists() else args.runs_dir
-        wall, n = run_table_10k(source, Path(tmp, "10k"))
-        print(f"run table of {n} runs (freeflyer.load_run_table): {wall:.2f} s")
+        cold, refresh, warm, n = run_table_10k(source, Path(tmp, "10k"))
+        print(f"run table of {n} runs (freeflyer.load_run_table): {cold:.2f} s reading every record, "
+              f"{refresh:.2f} s with 100 new records since the cache, {warm:.2f} s cached")
     if (args.runs_dir / "runs").is_dir():
         wall, groups, n = duckdb_query(args.runs_dir)
         print(f"README DuckDB query on {args.runs_dir} ({n} runs, {groups} groups): {wall * 1e3:.0f} ms")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -634,6 +635,9 @@ def test_pipeline_default_output_is_the_run_directory(tmp_path):
         cfg = compose(config_name="fmu", overrides=["fmu.version=3"])
     path = execute(cfg, tmp_path)
     assert path == tmp_path / "freeflyer_pm_planar_3arm_fmi3.fmu" and path.exists()
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask   # the umask's mode, not mkstemp's 0600
 
 
 def test_cached_fmu_builds_once(tmp_path, monkeypatch):

@@ -77,35 +77,59 @@ def _warn(problems: list[str]) -> None:
         warnings.warn("skipped incomplete or corrupt runs: " + "; ".join(problems), stacklevel=3)
 
 
+def _read_one(path: str):
+    """One run record as a table, or the exception that says why it cannot be read."""
+    try:
+        table = pq.ParquetFile(path).read(use_threads=False)
+        if table.num_rows != 1 or "status" not in table.column_names:
+            raise ValueError("not a run record (needs one row with a status)")
+        return table
+    except Exception as exc:  # noqa: BLE001 -- reported by name by the caller
+        return exc
+
+
+def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
+    """``table`` with exactly ``schema``'s columns (missing ones null: records of an older layout version)."""
+    cols = []
+    for field in schema:
+        if field.name in table.column_names:
+            col = table.column(field.name)
+            cols.append(col if col.type == field.type else col.cast(field.type))
+        else:
+            cols.append(pa.nulls(table.num_rows, field.type))
+    return pa.Table.from_arrays(cols, schema=schema)
+
+
 def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[str]) -> pa.Table:
     """The records at ``paths`` (with a ``_path`` column relative to ``root/runs``); unreadable
-    ones are reported by name."""
+    ones are reported by name. Files are read by a thread pool (pyarrow releases the GIL): about
+    twice as fast as one dataset scan for many one-row files."""
+    from concurrent.futures import ThreadPoolExecutor
+
     schema = records.run_schema()
     base = root / records.RUNS_DIR
-
-    def tagged(table, names):
-        return table.append_column("_path", pa.array([str(Path(n).relative_to(base)) for n in names], pa.string()))
-
-    if not paths:
-        return tagged(schema.empty_table(), [])
     names = [str(p) for p in paths]
-    try:   # one multi-threaded read of every record
-        table = pads.dataset(names, schema=schema, format="parquet").to_table()
-        if table.num_rows == len(names):
-            return tagged(table, names)
-    except Exception:  # noqa: BLE001 -- find the unreadable ones and report them by name
-        pass
-    good = []
-    for p in names:
+    if len(names) > 8:
+        with ThreadPoolExecutor(max_workers=min(8, (os.cpu_count() or 1) * 2)) as pool:
+            results = list(pool.map(_read_one, names))
+    else:
+        results = [_read_one(n) for n in names]
+    good, tables = [], []
+    for name, res in zip(names, results):
+        if isinstance(res, Exception):
+            _problem(on_error, problems, f"{name}: corrupt run record ({type(res).__name__}: {res})")
+        else:
+            good.append(name)
+            tables.append(res)
+    if tables:
         try:
-            table = pq.read_table(p)
-            if table.num_rows != 1 or "status" not in table.column_names:
-                raise ValueError("not a run record (needs one row with a status)")
-            good.append(p)
-        except Exception as exc:  # noqa: BLE001
-            _problem(on_error, problems, f"{p}: corrupt run record ({type(exc).__name__}: {exc})")
-    table = pads.dataset(good, schema=schema, format="parquet").to_table() if good else schema.empty_table()
-    return tagged(table, good)
+            table = pa.concat_tables(tables)
+        except pa.ArrowInvalid:   # records of different layout versions
+            table = pa.concat_tables(tables, promote_options="permissive")
+        table = _conform(table.combine_chunks(), schema)
+    else:
+        table = schema.empty_table()
+    return table.append_column("_path", pa.array([str(Path(n).relative_to(base)) for n in good], pa.string()))
 
 
 def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
