@@ -48,8 +48,11 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
     Checked: ``group=choice`` (and sweeps ``group=a,b``) for every config group folder in
     ``conf_dir`` (robot, controller, scenario, ...): the choice must name a YAML file there, and
     ``null`` is refused; ``hydra.run.dir`` / ``hydra.sweep.dir`` must not lie under a file.
+    In a sweep (``-m``) unknown choices are left to the sweeper, which records each job it cannot
+    compose as ``failed`` (with its overrides and the message) and runs the rest (README, Sweeps).
     Anything else is left to Hydra and the app."""
     conf_dir = Path(conf_dir)
+    sweeping = any(a in ("-m", "--multirun") for a in args)
     for arg in args:
         if arg.startswith("-") or "=" not in arg:
             continue
@@ -70,6 +73,8 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
         if not _PLAIN_CHOICE.match(value):
             continue
         for name in value.split(","):
+            if sweeping:
+                break
             if name not in options:
                 return (f"{key}: unknown {key} {name!r} (conf/{key} has {', '.join(options)}); "
                         f"pick one or add conf/{key}/{name}.yaml")

@@ -26,11 +26,6 @@ SELF_CHECK_LIMITS = {  # what "passes" means, with the reason
 }
 
 
-def run_dir_name(overrides: list[str]) -> str:
-    """Hive-style directory of a run: its overrides sorted, ``key=value/...`` (as the sweeps)."""
-    return "/".join(sorted(overrides))
-
-
 def study_runs(study_file: Path, n_seeds: int) -> list[list[str]]:
     """The Monte-Carlo sweep of ``conf/experiment/uncertainty_study.yaml`` (its sweeper params),
     with the seed range cut to ``n_seeds``."""
@@ -52,7 +47,8 @@ def study_runs(study_file: Path, n_seeds: int) -> list[list[str]]:
 
 
 def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
-    """One run in a worker process (compose, run, write); returns (dir, status, seconds)."""
+    """One run in a worker process (compose, run, record under ``runs_dir``; skipped when
+    complete); returns (record, status, seconds)."""
     from hydra import compose, initialize_config_dir
 
     from freeflyer.pipelines.run import run_job
@@ -64,9 +60,9 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
     t0 = time.perf_counter()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = compose(config_name="run", overrides=overrides)
-    out = Path(runs_dir) / run_dir_name(overrides)
-    info = run_job(cfg, out, sweeping=True)
-    return str(out), info["status"], time.perf_counter() - t0
+    info = run_job(cfg, Path(runs_dir), sweeping=True, overrides=overrides)
+    status = "skipped" if info.get("skipped") else info["status"]
+    return str(info["record"]), status, time.perf_counter() - t0
 
 
 def resolve_study(study: str) -> Path:
@@ -147,8 +143,14 @@ def main(cfg: DictConfig) -> None:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
+    from freeflyer.results.dataset import DatasetError, find_runs
+
     out_dir, runs_dir = Path(cfg.out_dir), Path(cfg.runs_dir)
     runs_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        find_runs(runs_dir)   # refuses a runs folder of the layout before issue 9, saying how to convert it
+    except DatasetError as exc:
+        raise SystemExit(f"error: runs_dir: {exc}") from None
     workers = cfg.workers or os.cpu_count() or 1
 
     for name in cfg.robots:  # build (and cache) the compiled models once, before the workers start
@@ -163,6 +165,8 @@ def main(cfg: DictConfig) -> None:
     # Fig. 7a's ratio over seeds: MB1 and TJ at 10 % for the seeds the study does not run
     jobs += [["scenario=pm_capture", f"controller={c}", "uncertainty.level=0.1", f"uncertainty.seed={k}"]
              for c in ("mb1", "tj") for k in range(int(cfg.study_seeds), int(cfg.fig7_seeds))]
+    # the figures' runs are also study runs (MB1/TJ/MB2 at 10 %, seed 0): run each once
+    jobs = [list(o) for o in dict.fromkeys(tuple(sorted(o)) for o in jobs)]
     counts = run_all(jobs, runs_dir, workers)
     print(f"runs: {sum(counts.values())} ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
 

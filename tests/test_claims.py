@@ -24,7 +24,7 @@ PM_JOINTS = ("arm1_joint1", "arm1_joint2", "arm2_joint1", "arm2_joint2", "antenn
 def _run(name, keys, cols, status="ok", message=""):
     n = len(next(iter(cols.values())))
     data = {"run": [name] * n, "status": [status] * n, "message": [message] * n}
-    data.update({k: [v] * n for k, v in keys.items()})
+    data.update({k.replace(".", "_"): [v] * n for k, v in keys.items()})   # the dataset's column names
     data.update(cols)
     return pd.DataFrame(data)
 
@@ -141,7 +141,7 @@ def baseline():
 def _rows(df, **keys):
     m = np.ones(len(df), bool)
     for k, v in keys.items():
-        m &= (df[k.replace("__", ".")] == v).to_numpy()
+        m &= (df[k.replace("__", "_")] == v).to_numpy()
     return m
 
 
@@ -158,8 +158,8 @@ def _set(col, value, **keys):
 
 
 def _drop_seeds(df):
-    drop = (_rows(df, scenario__name="pm_capture", controller__name="mb1") & (df["uncertainty.seed"] >= 5)
-            & (df["uncertainty.level"] == 0.1))
+    drop = (_rows(df, scenario__name="pm_capture", controller__name="mb1") & (df["uncertainty_seed"] >= 5)
+            & (df["uncertainty_level"] == 0.1))
     return df[~drop]
 
 

@@ -44,7 +44,7 @@ def _refused(capsys, argv, monkeypatch, cwd):
 @pytest.mark.parametrize("args,expected", [
     (["scenario=null"], "scenario: a scenario is required, got 'null' (conf/scenario has "),
     (["robot=nope"], f"robot: unknown robot 'nope' (conf/robot has {', '.join(builtin_robot_names())}"),
-    (["-m", "controller=mb1,nope"], "controller: unknown controller 'nope' (conf/controller has mb1, mb2, rmrc, tj)"),
+    (["controller=nope"], "controller: unknown controller 'nope' (conf/controller has mb1, mb2, rmrc, tj)"),
     (["-m", "hydra.sweep.dir={file}/sweep"], "hydra.sweep.dir={file}/sweep: {file} is a file, not a folder"),
     (["hydra.run.dir={file}/x/y"], "hydra.run.dir={file}/x/y: {file} is a file, not a folder"),
 ])
@@ -65,6 +65,8 @@ def test_override_problem_empty_group_file_and_good_lines(tmp_path):
     good = ["scenario=uy_capture", "-m", "controller=mb1,tj", "+experiment=uncertainty_study",
             "uncertainty.seed=range(3)", f"hydra.sweep.dir={tmp_path}/new/dir", "sim.t_final=1"]
     assert override_problem(good, conf) is None
+    # in a sweep a bad choice is the sweeper's: it records that job failed and runs the rest (test_sweep.py)
+    assert override_problem(["-m", "controller=mb1,nope"], conf) is None
 
 
 def test_run_refuses_bad_settings_with_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
@@ -268,10 +270,10 @@ def test_sigkill_of_a_sweep_ends_its_workers(tmp_path):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path)
     try:
         deadline = time.time() + 120
-        job_dirs = [sweep / "controller=mb1", sweep / "controller=tj"]  # made by Hydra in the worker, at job start
-        while time.time() < deadline and not all(d.exists() for d in job_dirs):
+        # the launcher's two workers exist once the jobs are handed to them
+        while time.time() < deadline and len([w for w in _children(proc.pid) if _running(w)]) < 2:
             time.sleep(0.1)
-        time.sleep(1.0)  # both jobs are running in the workers
+        time.sleep(3.0)  # both jobs are running in the workers (composing and simulating 300 s takes minutes)
         workers = _children(proc.pid)
         assert len(workers) >= 2 and all(_running(w) for w in workers)
     finally:
@@ -285,4 +287,4 @@ def test_sigkill_of_a_sweep_ends_its_workers(tmp_path):
         os.kill(w, signal.SIGKILL)
     assert not alive, f"workers {alive} still running 10 s after their parent was killed"
     time.sleep(0.5)
-    assert list(sweep.rglob("results.parquet")) == []
+    assert [p for p in sweep.rglob("*.parquet") if ".hydra" not in p.parts] == []   # no run record, no samples

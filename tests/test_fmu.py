@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -636,6 +637,9 @@ def test_pipeline_default_output_is_the_run_directory(tmp_path):
         cfg = compose(config_name="fmu", overrides=["fmu.version=3"])
     path = execute(cfg, tmp_path)
     assert path == tmp_path / "freeflyer_pm_planar_3arm_fmi3.fmu" and path.exists()
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask   # the umask's mode, not mkstemp's 0600
 
 
 def test_cached_fmu_builds_once(tmp_path, monkeypatch):
@@ -657,7 +661,7 @@ def test_run_pipeline_with_fmu_plant(tmp_path):
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", "controller=tj", "sim.t_final=2.0",
                                f"sim.plant={plant}", f"hydra.run.dir={out}"], capture_output=True, text=True, cwd=repo)
         assert proc.returncode == 0, proc.stderr[-2000:]
-        outs[plant] = pd.read_parquet(out / "results.parquet")
+        outs[plant] = pd.read_parquet(out / "samples")
     # 1e-6 m: the tolerance (in practice both step the same integrator on the same C)
     assert np.abs(outs["fmu"].ee_pos_err_arm1_ee - outs["native"].ee_pos_err_arm1_ee).max() <= 1e-6
     assert np.abs(outs["fmu"].q_x_cm - outs["native"].q_x_cm).max() <= 1e-9

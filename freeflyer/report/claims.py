@@ -88,7 +88,7 @@ def fig7_seed_ratios(df) -> dict:
         keys["uncertainty.bodies"] = "all"
     out = {}
     for name in runs_matching(df, {**keys, "controller.name": "mb1"}):
-        seed = int(df.loc[df["run"] == name, "uncertainty.seed"].iloc[0])
+        seed = int(df.loc[df["run"] == name, "uncertainty_seed"].iloc[0])
         try:
             mb1 = _ok(select_run(df, {**keys, "controller.name": "mb1", "uncertainty.seed": seed}))
             tj = _ok(select_run(df, {**keys, "controller.name": "tj", "uncertainty.seed": seed}))
