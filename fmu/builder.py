@@ -20,8 +20,6 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import shlex
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -111,21 +109,12 @@ def _under_file(p: Path) -> bool:
 
 
 def find_compiler(cc: str | None = None) -> list[str]:
-    """The C compiler command: ``cc`` if given, else ``$CC``, else cc, gcc or clang on PATH."""
-    source = "fmu.cc"
-    if not cc:
-        cc, source = os.environ.get("CC") or None, "CC"
-    if cc:
-        parts = shlex.split(cc)
-        exe = shutil.which(parts[0]) if parts else None
-        if exe is None:
-            raise FMUBuildError(f"C compiler {cc!r} (from {source}) not found: install gcc, or set {source} to a working C compiler")
-        return [exe, *parts[1:]]
-    for name in ("cc", "gcc", "clang"):
-        exe = shutil.which(name)
-        if exe:
-            return [exe]
-    raise FMUBuildError("no C compiler found (looked for $CC, cc, gcc, clang): install one (e.g. apt-get install gcc) or set CC")
+    """The C compiler command: ``cc`` if given, else ``$CC``, else cc, gcc or clang on PATH --
+    the rule the model compilation uses (:func:`freeflyer.model.codegen.find_compiler`)."""
+    try:
+        return codegen.find_compiler(cc, source="fmu.cc")
+    except codegen.CompilerError as exc:
+        raise FMUBuildError(str(exc)) from None
 
 
 def model_identifier(robot: Robot) -> str:
@@ -163,7 +152,8 @@ class FMUPackage:
 
     def write(self, path: Path, compiler: list[str]) -> Path:
         """Compile the binary and write the .fmu to ``path`` (atomically)."""
-        with tempfile.TemporaryDirectory(prefix="freeflyer-fmu-") as tmp:
+        # Build folder in the cache: removed at the end, or by the next build after a kill.
+        with codegen.build_dir(codegen.cache_dir() / "fmu") as tmp:
             root = Path(tmp)
             for name, data in self.files.items():
                 (root / name).parent.mkdir(parents=True, exist_ok=True)
@@ -287,7 +277,9 @@ def cached_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], version: An
     compiler = find_compiler(cc)
     pkg = package_fmu(resolve_robot(robot), version, rtol=rtol, atol=atol)
     path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{pkg.digest[:16]}.fmu"
-    if not path.exists():
+    if codegen.verified(path, "plant FMU") is None:  # missing, or damaged (then warned about)
         path.parent.mkdir(parents=True, exist_ok=True)
-        pkg.write(path, compiler)
+        with codegen.build_dir(path.parent) as tmp:
+            built = pkg.write(Path(tmp) / path.name, compiler)
+            codegen.record_artifact(path, built=built)
     return path

@@ -1,28 +1,62 @@
-"""C code from the symbolic model, compiled once and called through ctypes.
+"""C code from the symbolic model, compiled once and called through a small C extension.
 
 The same generated source is what the FMU builder compiles (``fmu/``), so the
 Python simulator and the FMU evaluate one derivation.
 
-Compiled libraries are cached by the SHA-256 of their source in
-``$FREEFLYER_CACHE_DIR`` (default ``~/.cache/freeflyer``).  Without a C
-compiler, evaluation falls back to CasADi's own virtual machine.
+Cache
+-----
+Compiled libraries live in ``$FREEFLYER_CACHE_DIR`` (default ``~/.cache/freeflyer``), keyed by
+the robot's geometry and a fingerprint of the code generator.  Each library has a metadata
+file beside it (``<stem>.json``: function names and shapes, and the library's size and
+SHA-256), so a cache hit loads the library without building any symbolic graph; a library
+that does not match its record (truncated, empty, overwritten) is rebuilt with a one-line
+warning instead of being handed to the dynamic loader.  Builds run in ``tmp-build-<pid>-*``
+folders of the cache, removed when the build ends or, after a kill, by the next build.
+
+Compiler
+--------
+One rule for the model and the FMU (:func:`find_compiler`): ``$CC`` when set (it must exist),
+else cc, gcc or clang on PATH.  Large sources are split into several translation units
+compiled in parallel (``-O1``; the functions called in inner loops ``-O2``), which keeps
+gcc's time and memory bounded as the robot grows.
 """
 from __future__ import annotations
 
 import ctypes
 import hashlib
+import json
+import logging
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
-__all__ = ["generate_source", "compile_functions", "CompiledFunction", "find_c_compiler", "cache_dir"]
+__all__ = ["generate_source", "build_library", "load_library", "CompiledFunction", "CompiledIntegrator",
+           "find_compiler", "find_c_compiler", "CompilerError", "cache_dir", "IntegrationError",
+           "verified", "record_artifact"]
 
-CFLAGS = ["-O2", "-fPIC", "-shared", "-fno-math-errno"]
+_LOG = logging.getLogger("freeflyer.cache")
+
+# Flags of every model translation unit (the FMU builder uses CFLAGS too).  -fno-math-errno lets
+# sqrt/sin/cos inline; no -ffast-math: results must match the reference to 1e-10 and be reproducible.
+COMMON_FLAGS = ["-fPIC", "-fno-math-errno"]
+CFLAGS = ["-O2", *COMMON_FLAGS, "-shared"]
+HOT_FLAGS = ["-O2"]  # functions called in inner loops (integrator, controllers)
+BULK_FLAGS = ["-O1"]  # everything else: -O2 costs twice the compile time for little gain there
+HOT_FUNCTIONS = ("forward_dynamics", "configuration_rate", "state_derivative", "mass_matrix",
+                 "nonlinear_terms", "generalized_forces")
+UNIT_INSTRUCTIONS = 40000  # target size of one translation unit (CasADi instructions)
+_META_FORMAT = 2
+
+
+class CompilerError(RuntimeError):
+    """No usable C compiler; the message is one line saying what to install or set."""
 
 
 def cache_dir() -> Path:
@@ -31,16 +65,160 @@ def cache_dir() -> Path:
     return Path(root)
 
 
-def find_c_compiler() -> str | None:
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if name and shutil.which(name):
-            return shutil.which(name)
+# ---------------------------------------------------------------------- compiler
+
+def find_compiler(cc: str | None = None, source: str = "CC") -> list[str]:
+    """The C compiler command: ``cc`` if given (named ``source`` in messages), else ``$CC``,
+    else cc, gcc or clang on PATH.  A compiler that is named but missing is an error, not a
+    reason to pick another one.  Raises :class:`CompilerError` (one line)."""
+    if not cc:
+        cc, source = os.environ.get("CC") or None, "CC"
+    if cc:
+        parts = shlex.split(cc)
+        exe = shutil.which(parts[0]) if parts else None
+        if exe is None:
+            raise CompilerError(f"C compiler {cc!r} (from {source}) not found: install gcc "
+                                f"(e.g. apt-get install gcc), or set {source} to a working C compiler")
+        return [exe, *parts[1:]]
+    for name in ("cc", "gcc", "clang"):
+        exe = shutil.which(name)
+        if exe:
+            return [exe]
+    raise CompilerError("no C compiler found (looked for $CC, cc, gcc, clang): install one "
+                        "(e.g. apt-get install gcc) or set CC")
+
+
+def find_c_compiler() -> list[str] | None:
+    """:func:`find_compiler`, or None when there is none."""
+    try:
+        return find_compiler()
+    except CompilerError:
+        return None
+
+
+def _check_compiler_works(compiler: list[str], tmp: Path) -> None:
+    """Raise CompilerError if ``compiler`` cannot build a trivial shared library."""
+    src = tmp / "probe.c"
+    src.write_text("int ff_probe(void) { return 0; }\n")
+    try:
+        proc = subprocess.run([*compiler, *CFLAGS, str(src), "-o", str(tmp / "probe.so")], capture_output=True, text=True)
+    except OSError as exc:
+        raise CompilerError(f"C compiler {compiler[0]} could not run ({exc.strerror or exc}): install gcc or set CC") from None
+    if proc.returncode != 0:
+        raise CompilerError(f"C compiler {' '.join(compiler)} cannot build a trivial shared library: install gcc "
+                            f"(e.g. apt-get install gcc) or set CC to a working C compiler")
+
+
+# ---------------------------------------------------------------------- integrity
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def record_artifact(path: Path, extra: dict | None = None, built: Path | None = None) -> dict:
+    """Write ``<path>.json`` with the size and SHA-256 of the artifact (plus ``extra``), atomically.
+
+    With ``built`` (the freshly built file, not yet moved to ``path``) the record is written
+    first and the file then moved into place, so a concurrent reader never finds a new
+    artifact without its record.
+    """
+    path = Path(path)
+    src = Path(built) if built is not None else path
+    meta = {"format": _META_FORMAT, "file": path.name, "size": src.stat().st_size, "sha256": _sha256(src),
+            **(extra or {})}
+    _atomic_write(path.with_name(path.name + ".json"), json.dumps(meta, indent=1).encode())
+    if built is not None:
+        os.replace(built, path)  # atomic: concurrent workers never load a partial file
+    return meta
+
+
+def verified(path: Path, what: str) -> dict | None:
+    """The metadata of a cached artifact if the artifact matches it, else None.
+
+    A missing artifact is a plain miss; one that exists but does not match its record
+    (or has none) gets a one-line warning and is removed, so the caller rebuilds it.
+    """
+    path = Path(path)
+    meta_path = path.with_name(path.name + ".json")
+    if not path.exists():
+        return None  # a plain miss (or a build that has written its record but not moved the file yet)
+    problem = None
+    try:
+        meta = json.loads(meta_path.read_text())
+        if meta.get("format") != _META_FORMAT:
+            problem = "has a record of another format"
+        elif path.stat().st_size != meta["size"]:
+            problem = f"has {path.stat().st_size} bytes, {meta['size']} recorded"
+        elif _sha256(path) != meta["sha256"]:
+            problem = "does not match its recorded SHA-256"
+    except (OSError, ValueError, KeyError, TypeError):
+        problem = "has no readable size/hash record"
+    if problem is None:
+        return meta
+    _LOG.warning("cached %s %s %s; rebuilding it", what, path, problem)
+    for p in (path, meta_path):
+        try:
+            p.unlink()
+        except OSError:
+            pass
     return None
 
 
-def generate_source(functions: dict[str, ca.Function], prefix: str = "model") -> str:
-    """C source of ``functions``; each C symbol is the Function's name.  Functions that
-    call others (compositions) share their code instead of repeating it."""
+def _atomic_write(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def build_dir(root: Path):
+    """A fresh ``tmp-build-<pid>-*`` folder in ``root`` (a context manager removing it);
+    leftovers of killed builds (their process gone, or older than a day) are removed first."""
+    root.mkdir(parents=True, exist_ok=True)
+    for old in root.glob("tmp-build-*"):
+        try:
+            pid = int(old.name.split("-")[2])
+            stale = not _alive(pid) or time.time() - old.stat().st_mtime > 86400
+        except (ValueError, IndexError, OSError):
+            stale = True
+        if stale:
+            shutil.rmtree(old, ignore_errors=True)
+    return tempfile.TemporaryDirectory(dir=root, prefix=f"tmp-build-{os.getpid()}-")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+# ---------------------------------------------------------------------- sources
+
+def generate_source(functions: dict, prefix: str = "model") -> str:
+    """C source of ``functions`` (CasADi Functions); each C symbol is the Function's name.
+    Functions that call others (compositions) share their code instead of repeating it."""
+    import casadi as ca
+
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(f"{prefix}.c", {"with_header": False})
         for fn in functions.values():
@@ -54,48 +232,170 @@ def integrator_source() -> str:
     return (Path(__file__).parent / "csrc" / "ff_integrator.c").read_text()
 
 
-def _code_fingerprint() -> str:
+def code_fingerprint() -> str:
     """Hash of everything that shapes the generated code besides the robot geometry."""
+    import casadi as ca
+
     here = Path(__file__).parent
-    h = hashlib.sha256(ca.__version__.encode() + " ".join(CFLAGS).encode())
-    for name in ("kinematics.py", "dynamics.py", "rotations.py", "codegen.py", "csrc/ff_integrator.c"):
+    flags = " ".join([*CFLAGS, *HOT_FLAGS, *BULK_FLAGS, *HOT_FUNCTIONS, str(UNIT_INSTRUCTIONS)])
+    h = hashlib.sha256(ca.__version__.encode() + flags.encode())
+    for name in ("kinematics.py", "dynamics.py", "recursive.py", "rotations.py", "codegen.py", "csrc/ff_integrator.c"):
         h.update((here / name).read_bytes())
     return h.hexdigest()
 
 
-def compile_functions(functions: dict[str, ca.Function], prefix: str = "ff",
-                      key: str | None = None) -> dict[str, "CompiledFunction"] | None:
-    """Compile ``functions`` to a shared library and wrap each; None without a compiler.
+def _callees(fn) -> set:
+    """Names of the Functions an MX composition calls (SX functions call none)."""
+    if not fn.is_a("MXFunction"):
+        return set()
+    out = set()
+    for k in range(fn.n_instructions()):
+        node = fn.instruction_MX(k)
+        if node.is_call():
+            out.add(node.which_function().name())
+    return out
 
-    ``key`` identifies the model (e.g. a hash of its geometry); with it, a cached
-    library is loaded without generating the source again.
+
+def _units(functions: dict) -> list[tuple[bool, list[str]]]:
+    """Split entry points into translation units: (hot?, names).  A composition stays in
+    the unit of the functions it calls, so no code is compiled twice."""
+    by_symbol = {fn.name(): name for name, fn in functions.items()}
+    group = {name: name for name in functions}
+
+    def find(a):
+        while group[a] != a:
+            group[a] = group[group[a]]
+            a = group[a]
+        return a
+
+    for name, fn in functions.items():
+        for callee in _callees(fn):
+            if callee in by_symbol:
+                group[find(by_symbol[callee])] = find(name)
+    groups: dict[str, list[str]] = {}
+    for name in functions:
+        groups.setdefault(find(name), []).append(name)
+    hot, bulk = [], []
+    for members in groups.values():
+        (hot if any(m in HOT_FUNCTIONS for m in members) else bulk).append(members)
+    size = {name: max(functions[name].n_instructions(), 1) for name in functions}
+    units: list[tuple[bool, list[str]]] = []
+    for is_hot, gs in ((True, hot), (False, bulk)):
+        current, total = [], 0
+        for members in sorted(gs, key=lambda g: -sum(size[m] for m in g)):
+            n = sum(size[m] for m in members)
+            if current and total + n > UNIT_INSTRUCTIONS:
+                units.append((is_hot, current))
+                current, total = [], 0
+            current, total = current + members, total + n
+        if current:
+            units.append((is_hot, current))
+    return units
+
+
+# ---------------------------------------------------------------------- build / load
+
+def _library_paths(prefix: str, key: str) -> Path:
+    digest = hashlib.sha256((key + code_fingerprint() + prefix).encode()).hexdigest()[:20]
+    return cache_dir() / f"{prefix}_{digest}.so"
+
+
+def _function_meta(functions: dict) -> dict:
+    return {name: {"symbol": fn.name(),
+                   "in": [[fn.size1_in(i), fn.size2_in(i)] for i in range(fn.n_in())],
+                   "out": [[fn.size1_out(i), fn.size2_out(i)] for i in range(fn.n_out())]}
+            for name, fn in functions.items()}
+
+
+def load_library(prefix: str, key: str) -> dict | None:
+    """The compiled entry points of a cached model (name -> callable), or None on a miss.
+
+    No symbolic graph is built: shapes come from the metadata file beside the library,
+    which is verified against its recorded size and SHA-256 before it is loaded.
     """
-    cc = find_c_compiler()
-    if cc is None:
+    lib_path = _library_paths(prefix, key)
+    meta = verified(lib_path, "model library")
+    if meta is None:
         return None
-    source = None
-    if key is None:
-        source = generate_source(functions, prefix) + "\n" + integrator_source()
-        key = source
-    digest = hashlib.sha256((key + _code_fingerprint() + prefix).encode()).hexdigest()[:20]
-    lib_path = cache_dir() / f"{prefix}_{digest}.so"
-    if not lib_path.exists():
-        if source is None:
-            source = generate_source(functions, prefix) + "\n" + integrator_source()
-        lib_path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=lib_path.parent) as tmp:
-            src = Path(tmp, f"{prefix}.c")
-            src.write_text(source)
-            out = Path(tmp, "lib.so")
-            proc = subprocess.run([cc, *CFLAGS, str(src), "-o", str(out), "-lm"],
-                                  capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise RuntimeError(f"C compilation of the model failed: {proc.stderr.strip().splitlines()[:3]}")
-            os.replace(out, lib_path)  # atomic: concurrent workers never load a partial library
-    lib = ctypes.CDLL(str(lib_path))
-    wrapped = {name: CompiledFunction(lib, fn.name(), fn) for name, fn in functions.items()}
-    if "state_derivative" in functions:
-        wrapped["integrate"] = CompiledIntegrator(lib, functions["state_derivative"].name(), functions["state_derivative"])
+    try:
+        lib = ctypes.CDLL(str(lib_path))
+        return _wrap(lib, meta["functions"])
+    except (OSError, AttributeError, KeyError, TypeError) as exc:
+        _LOG.warning("cached model library %s could not be loaded (%s); rebuilding it", lib_path, exc)
+        for p in (lib_path, lib_path.with_name(lib_path.name + ".json")):
+            p.unlink(missing_ok=True)
+        return None
+
+
+def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | None = None) -> dict:
+    """Generate, compile, record and load the entry points ``functions`` (CasADi Functions).
+
+    Raises CompilerError when there is no working C compiler.
+    """
+    compiler = compiler or find_compiler()
+    lib_path = _library_paths(prefix, key)
+    units = _units(functions)
+    with build_dir(lib_path.parent) as tmp:
+        tmp = Path(tmp)
+        jobs = []
+        for k, (is_hot, names) in enumerate(units):
+            src = tmp / f"{prefix}_{k}.c"
+            text = generate_source({n: functions[n] for n in names}, f"{prefix}_{k}")
+            if "state_derivative" in names:
+                text += "\n" + integrator_source()
+            src.write_text(text)
+            obj = tmp / f"{prefix}_{k}.o"
+            jobs.append([*compiler, *(HOT_FLAGS if is_hot else BULK_FLAGS), *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
+        _run_parallel(jobs, compiler, tmp)
+        out = tmp / "lib.so"
+        _run([*compiler, "-shared", *[j[-1] for j in jobs], "-o", str(out), "-lm"], compiler, tmp)
+        os.chmod(out, 0o777 & ~_umask())
+        lib = ctypes.CDLL(str(out))  # loaded before the move: the mapping survives it
+        record_artifact(lib_path, {"functions": _function_meta(functions)}, built=out)
+    return _wrap(lib, _function_meta(functions))
+
+
+def _run(cmd: list[str], compiler: list[str], tmp: Path) -> None:
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        _compile_failed(proc.stderr, compiler, tmp)
+
+
+def _run_parallel(jobs: list[list[str]], compiler: list[str], tmp: Path) -> None:
+    """Run the compile commands, at most as many at once as there are cores (each gcc
+    works on one bounded unit, so memory stays bounded too)."""
+    workers = max(1, min(len(jobs), os.cpu_count() or 1))
+    procs: list[subprocess.Popen] = []
+    try:
+        with ThreadPoolExecutor(workers) as pool:
+            def run(cmd):
+                p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                procs.append(p)
+                _, err = p.communicate()
+                return p.returncode, err
+
+            results = list(pool.map(run, jobs))
+    except BaseException:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+        raise
+    for rc, err in results:
+        if rc != 0:
+            _compile_failed(err, compiler, tmp)
+
+
+def _compile_failed(stderr: str, compiler: list[str], tmp: Path) -> None:
+    _check_compiler_works(compiler, tmp)  # raises CompilerError if the compiler itself is the problem
+    lines = [ln for ln in stderr.splitlines() if "error" in ln.lower()] or stderr.splitlines() or ["(no output)"]
+    raise RuntimeError(f"C compilation of the model failed with {compiler[0]}: {lines[0].strip()}")
+
+
+def _wrap(lib: ctypes.CDLL, meta: dict) -> dict:
+    wrapped = {name: CompiledFunction(lib, m["symbol"], m["in"], m["out"]) for name, m in meta.items()}
+    if "state_derivative" in meta:
+        m = meta["state_derivative"]
+        wrapped["integrate"] = CompiledIntegrator(lib, m["symbol"], m["in"])
     return wrapped
 
 
@@ -106,7 +406,7 @@ class CompiledFunction:
     C code and returns fresh output arrays (column-major reshaped like CasADi).
     """
 
-    def __init__(self, lib: ctypes.CDLL, symbol: str, fn: ca.Function):
+    def __init__(self, lib: ctypes.CDLL, symbol: str, in_shapes, out_shapes):
         self.name = symbol
         self._fn = getattr(lib, symbol)
         self._fn.restype = ctypes.c_int
@@ -115,8 +415,8 @@ class CompiledFunction:
         work.argtypes = [ctypes.POINTER(ctypes.c_longlong)] * 4
         work(*[ctypes.byref(s) for s in sz])
         n_arg, n_res, n_iw, n_w = (max(int(s.value), 1) for s in sz)
-        self.in_shapes = [(fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
-        self.out_shapes = [(fn.size1_out(i), fn.size2_out(i)) for i in range(fn.n_out())]
+        self.in_shapes = [tuple(s) for s in in_shapes]
+        self.out_shapes = [tuple(s) for s in out_shapes]
         self._inputs = [np.zeros(r * c) for r, c in self.in_shapes]
         self._outputs = [np.zeros(r * c) for r, c in self.out_shapes]
         self._arg = (ctypes.c_void_p * n_arg)(*[a.ctypes.data for a in self._inputs], *([None] * (n_arg - len(self._inputs))))
@@ -125,13 +425,15 @@ class CompiledFunction:
         self._w = (ctypes.c_double * n_w)()
         self._args = (self._arg, self._res, self._iw, self._w, ctypes.c_int(0))
         self._single_vector = len(self.out_shapes) == 1 and self.out_shapes[0][1] == 1
-        fast = _fast_call()
-        self._fast = None
-        if fast is not None:
+        ext = _fast_call()
+        self._fast = self._batch = None
+        if ext is not None:
             addr = ctypes.cast(self._fn, ctypes.c_void_p).value
-            self._fast = (fast, addr, ctypes.addressof(self._arg), ctypes.addressof(self._res),
-                          ctypes.addressof(self._iw), ctypes.addressof(self._w), tuple(self._outputs),
-                          tuple(b.size for b in self._inputs))
+            ptrs = (addr, ctypes.addressof(self._arg), ctypes.addressof(self._res), ctypes.addressof(self._iw),
+                    ctypes.addressof(self._w))
+            self._fast = (ext.call, *ptrs, tuple(self._outputs), tuple(b.size for b in self._inputs))
+            self._batch = (getattr(ext, "call_batch", None), *ptrs, tuple(b.size for b in self._inputs),
+                           tuple(b.size for b in self._outputs))
 
     def bound(self, p: np.ndarray) -> "CompiledFunction":
         """A view of this function with its last input (the mass properties) fixed to ``p``."""
@@ -161,8 +463,25 @@ class CompiledFunction:
             outs.append(o.reshape((c, r)).T.copy() if c > 1 else o.copy())
         return outs[0] if len(outs) == 1 else outs
 
-
-_F64 = np.dtype(np.float64)
+    def batch(self, *args) -> np.ndarray:
+        """Evaluate over many points at once: each argument (n_points, size) or one (size,)
+        vector shared by all points; single vector output only.  Returns (n_points, size_out)."""
+        if not self._single_vector:
+            raise ValueError(f"{self.name}: batch evaluation needs a single vector output")
+        args = args + self._bound
+        arrays = [np.ascontiguousarray(a, dtype=float) for a in args]
+        n = max((a.shape[0] for a in arrays if a.ndim == 2), default=1)
+        for a, (r, c) in zip(arrays, self.in_shapes):
+            if a.ndim == 2 and a.shape != (n, r * c) or a.ndim == 1 and a.shape != (r * c,) or a.ndim > 2:
+                raise ValueError(f"{self.name}: argument of shape {a.shape}, expected ({n}, {r * c}) or ({r * c},)")
+        out = np.empty((n, self.out_shapes[0][0]))
+        if self._batch is not None and self._batch[0] is not None:
+            call, fn, arg, res, iw, w, in_sizes, out_sizes = self._batch
+            call(fn, arg, res, iw, w, tuple(arrays), (out,), in_sizes, out_sizes, n)
+            return out
+        for k in range(n):
+            out[k] = self(*[a[k] if a.ndim == 2 else a for a in arrays[:len(args) - len(self._bound)]])
+        return out
 
 
 def _prepare(a, buf):
@@ -183,7 +502,7 @@ class CompiledIntegrator:
     """``integrate(x, u, p, dt, rtol, atol, h) -> (x_next, h_next, n_steps)`` in C
     (Dormand-Prince 5(4), :file:`csrc/ff_integrator.c`) over the generated state derivative."""
 
-    def __init__(self, lib: ctypes.CDLL, rhs_symbol: str, fn: ca.Function):
+    def __init__(self, lib: ctypes.CDLL, rhs_symbol: str, in_shapes):
         self._fn = lib.ff_dopri5
         self._fn.restype = ctypes.c_int
         rhs = getattr(lib, rhs_symbol)
@@ -192,10 +511,10 @@ class CompiledIntegrator:
         sz = [ctypes.c_longlong() for _ in range(4)]
         work.argtypes = [ctypes.POINTER(ctypes.c_longlong)] * 4
         work(*[ctypes.byref(s) for s in sz])
-        self.nx = fn.size1_in(0)
+        self.nx = in_shapes[0][0]
         self._x = np.zeros(self.nx)
-        self._u = np.zeros(fn.size1_in(1))
-        self._p = np.zeros(fn.size1_in(2))
+        self._u = np.zeros(in_shapes[1][0])
+        self._p = np.zeros(in_shapes[2][0])
         self._work = np.zeros(9 * self.nx)
         self._arg = (ctypes.c_void_p * max(int(sz[0].value), 3))()
         self._res = (ctypes.c_void_p * max(int(sz[1].value), 1))()
@@ -226,33 +545,35 @@ class CompiledIntegrator:
 
 
 def _load_fast_call():
-    """The small C extension of :file:`csrc/ff_call.c`, compiled once into the cache
-    (None without a compiler or Python headers: calls then go through ctypes)."""
+    """The small C extension of :file:`csrc/ff_call.c`, compiled once into the cache and
+    verified like the model libraries (None without a compiler or Python headers: calls
+    then go through ctypes)."""
     import importlib.machinery
     import importlib.util
     import sysconfig
 
-    cc = find_c_compiler()
     include = sysconfig.get_paths().get("include")
-    if cc is None or not include or not Path(include, "Python.h").exists():
+    if not include or not Path(include, "Python.h").exists():
         return None
     src = Path(__file__).parent / "csrc" / "ff_call.c"
     tag = hashlib.sha256(src.read_bytes() + include.encode()).hexdigest()[:16]
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     path = cache_dir() / f"_ff_call_{tag}{suffix}"
-    if not path.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+    if verified(path, "call extension") is None:
+        cc = find_c_compiler()
+        if cc is None:
+            return None
+        with build_dir(path.parent) as tmp:
             out = Path(tmp, "ext.so")
-            proc = subprocess.run([cc, "-O2", "-fPIC", "-shared", f"-I{include}", str(src), "-o", str(out)],
+            proc = subprocess.run([*cc, *CFLAGS, f"-I{include}", str(src), "-o", str(out)],
                                   capture_output=True, text=True)
             if proc.returncode != 0:
                 return None
-            os.replace(out, path)
+            record_artifact(path, built=out)
     spec = importlib.util.spec_from_file_location("_ff_call", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return mod.call
+    return mod
 
 
 _FAST_CALL = []  # filled once per process by _fast_call(); a cache, not state that changes results

@@ -31,7 +31,7 @@ from freeflyer.model.description import RobotDescription
 from freeflyer.model.kinematics import body_kinematics
 from freeflyer.model.rotations import euler_rate_matrix, euler_to_matrix, euler_to_quat, quat_rate, quat_to_matrix, rot_z
 
-__all__ = ["Layout", "derive_functions", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
+__all__ = ["Layout", "derive_functions", "LagrangianCore", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
 
 PARAMS_PER_BODY = 7  # mass, Ixx, Ixy, Ixz, Iyy, Iyz, Izz (about the body CM, body frame)
 
@@ -104,27 +104,44 @@ def cholesky_solve(A: ca.SX, b: ca.SX) -> ca.SX:
     return ca.vertcat(*x)
 
 
-class _Core:
-    """The model in terms of (T0, theta, r_cm_dot_I, omega0_B, theta_dot)."""
+class _Symbols:
+    """The symbols every core is written in: theta, omega0_B, theta_dot and the masses p."""
 
     def __init__(self, desc: RobotDescription):
-        self.desc = desc
         self.lay = Layout(desc.planar, desc.n_joints)
         K = desc.n_joints
         self.theta = ca.SX.sym("theta", K)
         self.theta_dot = ca.SX.sym("theta_dot", K)
         self.omega = ca.SX.sym("omega", self.lay.n_rot)
-        self.omega3 = ca.vertcat(0, 0, self.omega) if desc.planar else self.omega
-        self.w = ca.vertcat(self.omega, self.theta_dot)  # relative-motion velocities
         n_bodies = 1 + K
         self.params = ca.SX.sym("p", PARAMS_PER_BODY * n_bodies)
         P = PARAMS_PER_BODY
         self.masses = [self.params[P * b] for b in range(n_bodies)]
         self.inertias = [_inertia_from(self.params[P * b:P * (b + 1)]) for b in range(n_bodies)]
+
+
+class LagrangianCore:
+    """The papers' formulation in terms of (T0, theta, r_cm_dot_I, omega0_B, theta_dot):
+    barycentric vectors (P&M Eq. 3-4), T1 (Eq. 8c), H as its Hessian (Eq. 9), C
+    quasi-Lagrangian (Eq. 10).  The reference the recursive fast path is tested against;
+    its symbolic size grows steeply with the number of joints (DOF^4 or so)."""
+
+    def __init__(self, desc: RobotDescription, sym: "_Symbols | None" = None):
+        sym = sym or _Symbols(desc)
+        self.desc = desc
+        self.lay = sym.lay
+        self.theta, self.theta_dot, self.omega, self.params = sym.theta, sym.theta_dot, sym.omega, sym.params
+        self.omega3 = ca.vertcat(0, 0, self.omega) if desc.planar else self.omega
+        self.w = ca.vertcat(self.omega, self.theta_dot)  # relative-motion velocities
+        self.masses, self.inertias = sym.masses, sym.inertias
         self.kin = body_kinematics(desc, self.theta, self.masses)
         self.M = sum(self.masses[1:], self.masses[0])
         self._build_body_velocities()
         self._build_mass_matrix()
+
+    def relative_accelerations(self, u, rhs_w):  # noqa: ARG002 -- u is the recursive core's input
+        """w_dot = H_r^-1 (Q - C)_w, P&M Eq. (10), by an unrolled Cholesky solve."""
+        return cholesky_solve(self.H_r, rhs_w)
 
     # P&M Eq. (5)-(7): CM velocities relative to the system CM and body rates,
     # in spacecraft-frame components.
@@ -203,18 +220,33 @@ def _T0_planar(theta0):
     return rot_z(theta0)
 
 
-def derive_functions(desc: RobotDescription, prefix: str = "ff_") -> dict[str, ca.Function]:
+def derive_functions(desc: RobotDescription, prefix: str = "ff_", method: str = "recursive") -> dict[str, ca.Function]:
     """All numeric entry points of one robot as CasADi Functions (name -> Function).
 
     Every function takes the mass-property vector p (:func:`mass_parameters`) as its
     last input, so one derivation (and one compiled library) serves every perturbed
     model and the FMU's mass parameters.
+
+    Parameters
+    ----------
+    method : {"recursive", "lagrangian"}
+        ``recursive`` (default): tree recursions (:mod:`freeflyer.model.recursive`: ABA,
+        RNEA, CRBA), symbolic size ~linear in the joints; ``lagrangian``: the papers'
+        formulation (P&M Eq. 8-10 by differentiation), the reference for tests.
     """
-    core = _Core(desc)
+    if method == "recursive":
+        from freeflyer.model.recursive import RecursiveCore
+
+        sym = _Symbols(desc)
+        core = RecursiveCore(desc, sym.theta, sym.omega, sym.theta_dot, sym.params, sym.masses, sym.inertias, sym.lay)
+    elif method == "lagrangian":
+        core = LagrangianCore(desc)
+    else:
+        raise ValueError(f"derive_functions: method must be 'recursive' or 'lagrangian', got {method!r}")
     return _derive(desc, core, prefix)
 
 
-def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.Function]:
+def _derive(desc: RobotDescription, core, prefix: str) -> dict[str, ca.Function]:
     def Function(name, ins, outs):  # noqa: N802 -- every entry point takes p last
         """C symbol ``<prefix><name>``; dense outputs so the C buffers hold full matrices."""
         return ca.Function(prefix + name, [*ins, core.params], [ca.densify(o) for o in outs], {"cse": True})
@@ -251,7 +283,7 @@ def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.
     Q = J_Q.T @ u
     rhs = Q - C
     acc_cm = rhs[:nt] / core.M
-    w_dot = cholesky_solve(S(core.H_r), rhs[nt:])
+    w_dot = S(core.relative_accelerations(u, rhs[nt:]))
     v_dot = ca.vertcat(acc_cm, w_dot)
 
     if lay.planar:
@@ -300,26 +332,33 @@ def _derive(desc: RobotDescription, core: "_Core", prefix: str) -> dict[str, ca.
     I_S = T0 @ dL_domega if lay.planar else T0 @ dL_domega @ T0.T
     I_M = T0 @ ca.jacobian(L_B, theta_dot)
     rows = [0, 1, 5] if lay.planar else list(range(6))
+    if lay.planar:
+        IS_out, IM_out = I_S[2, 0], I_M[2, :]  # planar: omega0_B == inertial rate about z
+    else:
+        IS_out, IM_out = I_S, I_M
+    f["inertia_matrices"] = Function("inertia_matrices", [q], [IS_out, IM_out])
+    # J* = J_M - J_S I_S^-1 I_M (Eq. 20) as a composition calling inertia_matrices and
+    # extended_jacobian_<e>, so the generated C holds one copy of I_S, I_M for all end effectors.
+    n_rows = len(rows)
+    JS_sym, JM_sym = ca.SX.sym("J_S", n_rows, nr), ca.SX.sym("J_M", n_rows, K)
+    IS_sym, IM_sym = ca.SX.sym("I_S", nr, nr), ca.SX.sym("I_M", nr, K)
+    solve_IS = (lambda b: b / IS_sym) if lay.planar else (lambda b: ca.solve(IS_sym, b))
+    j_star = ca.Function(prefix + "generalized_jacobian_from_parts", [JS_sym, JM_sym, IS_sym, IM_sym],
+                         [ca.densify(JM_sym - JS_sym @ solve_IS(IM_sym))], {"cse": True})
+    q_mx, p_mx = ca.MX.sym("q", lay.nq), ca.MX.sym("p", core.params.shape[0])
+    IS_mx, IM_mx = f["inertia_matrices"](q_mx, p_mx)
     for e, name in enumerate(d.end_effector for d in desc.appendages):
         Jw = S(core.ee_velocity_jacobian(e, T0))  # (6, nr + K), columns omega0_B, theta_dot
         J_M = Jw[:, nr:]
-        if lay.planar:
-            J_S = Jw[:, :nr]  # planar: omega0_B == inertial rate about z
-            I_Ss = I_S[2, 0]
-            I_Ms = I_M[2, :]
-            J_star = J_M[rows, :] - J_S[rows, :] @ (I_Ms / I_Ss)
-            J_S_out, J_M_out, IS_out, IM_out = J_S[rows, :], J_M[rows, :], I_Ss, I_Ms
-        else:
-            J_S = Jw[:, :nr] @ T0.T  # columns: inertial omega
-            J_star = J_M - J_S @ ca.solve(I_S, I_M)
-            J_S_out, J_M_out, IS_out, IM_out = J_S, J_M, I_S, I_M
+        J_S = Jw[:, :nr] if lay.planar else Jw[:, :nr] @ T0.T  # columns: inertial omega
+        f[f"extended_jacobian_{e}"] = Function(f"extended_jacobian_{e}", [q], [J_S[rows, :], J_M[rows, :]])
+        JS_mx, JM_mx = f[f"extended_jacobian_{e}"](q_mx, p_mx)
+        f[f"generalized_jacobian_{e}"] = Composition(f"generalized_jacobian_{e}", [q_mx, p_mx],
+                                                     [j_star(JS_mx, JM_mx, IS_mx, IM_mx)])
         ee_twist = ca.vertcat(r_cm_dot3 + S(T0 @ core._point_velocity(kin.r_ee[e])),
                               S(T0 @ core._body_rate(kin.ee_body[e])))
         J_full = ca.jacobian(ee_twist, v)
         f[f"ee_jacobian_{e}"] = Function(f"ee_jacobian_{e}", [q], [J_full[rows, :]])
-        f[f"generalized_jacobian_{e}"] = Function(f"generalized_jacobian_{e}", [q], [J_star])
-        f[f"extended_jacobian_{e}"] = Function(f"extended_jacobian_{e}", [q], [J_S_out, J_M_out])
-    f["inertia_matrices"] = Function("inertia_matrices", [q], [IS_out, IM_out])
 
     # P&M Eq. (15)-(19): Euler-angle form, q_delta = (r_cm, delta, theta).  H_delta, C_delta and
     # Q_delta are compositions that *call* mass_matrix / nonlinear_terms / generalized_forces,

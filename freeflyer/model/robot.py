@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import logging
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Mapping
@@ -78,8 +79,15 @@ class Robot:
         self.description = description
         self.layout = Layout(description.planar, description.n_joints)
         self.nq, self.nv, self.nu = self.layout.nq, self.layout.nv, self.layout.nu
-        self.symbolic, self._raw, self.backend = _model_code(description, backend)
+        self._code = _model_code(description, backend)
+        self._raw, self.backend = self._code.raw, self._code.backend
         self._bind(mass_parameters(description))
+
+    @property
+    def symbolic(self) -> dict[str, ca.Function]:
+        """The CasADi Functions of this robot (derived on first use; the FMU builder and the
+        interpreter backend use them, a compiled robot loaded from the cache does not)."""
+        return self._code.symbolic
 
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
@@ -228,6 +236,20 @@ class Robot:
     def forward_dynamics(self, q, v, u) -> np.ndarray:
         """v_dot = H^-1 (Q - C), Eq. (10): (nv,)."""
         return self._hot("forward_dynamics", (q, v, u), (self._q, self._v, self._u))
+
+    def forward_dynamics_batch(self, Q, V, U) -> np.ndarray:
+        """v_dot of many states at once: Q (n, nq), V (n, nv), U (n, nu) -> (n, nv); any of
+        them may be one vector shared by all n states.  One call into C for all of them."""
+        arrays = []
+        for a, size, what in ((Q, self.nq, "Q"), (V, self.nv, "V"), (U, self.nu, "U")):
+            a = np.asarray(a, dtype=float)
+            if a.ndim not in (1, 2) or a.shape[-1] != size:
+                raise ValueError(f"forward_dynamics_batch: {what} must have shape (n, {size}) or ({size},), got {a.shape}")
+            arrays.append(a)
+        rows = {a.shape[0] for a in arrays if a.ndim == 2}
+        if len(rows) > 1:
+            raise ValueError(f"forward_dynamics_batch: Q, V and U have different numbers of rows {sorted(rows)}")
+        return self._f["forward_dynamics"].batch(*arrays)
 
     def configuration_rate(self, q, v) -> np.ndarray:
         """q_dot (nq,): identity for planar robots; quaternion kinematics for spatial."""
@@ -427,29 +449,61 @@ class _CasadiCall:
         arrs = [a.ravel() if a.shape[1] == 1 else a for a in arrs]
         return arrs[0] if len(arrs) == 1 else arrs
 
+    def batch(self, *args) -> np.ndarray:
+        args = args + self._bound
+        n = max((np.shape(a)[0] for a in args if np.ndim(a) == 2), default=1)
+        cols = [np.asarray(a, dtype=float).T if np.ndim(a) == 2 else np.asarray(a, dtype=float) for a in args]
+        return np.asarray(self.fn.map(n)(*cols).full()).T
+
+
+class _ModelCode:
+    """The callables of one robot geometry; the symbolic Functions are derived only when
+    asked for (a compiled cache hit needs none)."""
+
+    def __init__(self, desc: RobotDescription, raw: dict, backend: str, symbolic: dict | None = None):
+        self._desc, self.raw, self.backend = desc, raw, backend
+        if symbolic is not None:
+            self.__dict__["symbolic"] = symbolic
+
+    @cached_property
+    def symbolic(self) -> dict:
+        return derive_functions(self._desc)
+
 
 _CODE_CACHE: dict = {}  # geometry key -> derived and compiled functions; see _model_code
+_LOG = logging.getLogger("freeflyer.model")
 
 
-def _model_code(desc: RobotDescription, backend: str):
-    """(symbolic functions, callables, backend name) for a robot's geometry.
+def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
+    """The compiled (or interpreted) entry points of a robot's geometry.
 
     The derivation depends on the geometry only (masses and inertias are inputs), so robots
     of one geometry -- every job of a sweep in a worker process -- share it. The cache holds
     pure functions keyed by content: it never carries results from one job to the next.
+    A compiled library in the disk cache is loaded without deriving anything.
     """
     key = (_geometry_key(desc), backend)
     hit = _CODE_CACHE.get(key)
     if hit is not None:
         return hit
-    symbolic = derive_functions(desc)
-    compiled = None
+    entry = None
     if backend in ("auto", "compiled"):
-        compiled = codegen.compile_functions(symbolic, prefix=f"ff_{_c_ident(desc.name)}", key=key[0])
-        if compiled is None and backend == "compiled":
-            raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
-    raw = compiled if compiled else {k: _CasadiCall(f) for k, f in symbolic.items()}
-    entry = (symbolic, raw, "compiled" if compiled else "casadi")
+        prefix = f"ff_{_c_ident(desc.name)}"
+        raw = codegen.load_library(prefix, key[0])
+        if raw is not None:
+            entry = _ModelCode(desc, raw, "compiled")
+        else:
+            try:
+                compiler = codegen.find_compiler()
+                symbolic = derive_functions(desc)
+                entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler), "compiled", symbolic)
+            except codegen.CompilerError as exc:
+                if backend == "compiled":
+                    raise codegen.CompilerError(f"backend='compiled': {exc}") from None
+                _LOG.warning("%s -- evaluating %s with the CasADi interpreter instead (slower)", exc, desc.name)
+    if entry is None:
+        symbolic = derive_functions(desc)
+        entry = _ModelCode(desc, {k: _CasadiCall(f) for k, f in symbolic.items()}, "casadi", symbolic)
     if len(_CODE_CACHE) > 64:
         _CODE_CACHE.clear()
     _CODE_CACHE[key] = entry
