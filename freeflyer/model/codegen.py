@@ -425,7 +425,10 @@ class CompiledFunction:
         self._w = (ctypes.c_double * n_w)()
         self._args = (self._arg, self._res, self._iw, self._w, ctypes.c_int(0))
         self._single_vector = len(self.out_shapes) == 1 and self.out_shapes[0][1] == 1
+        # Per-output numpy views in the shape to return (CasADi buffers are column-major).
+        self._views = tuple(o if c == 1 else o.reshape((c, r)).T for o, (r, c) in zip(self._outputs, self.out_shapes))
         ext = _fast_call()
+        self._ext = ext
         self._fast = self._batch = None
         if ext is not None:
             addr = ctypes.cast(self._fn, ctypes.c_void_p).value
@@ -440,11 +443,22 @@ class CompiledFunction:
         view = object.__new__(type(self))
         view.__dict__.update(self.__dict__)
         view._bound = (np.ascontiguousarray(p, dtype=float),)
+        if self._fast is not None and hasattr(self._ext, "Bound"):
+            _, fn, arg, res, iw, w, _, sizes = self._fast
+            view._c = self._ext.Bound(fn, arg, res, iw, w, sizes, view._bound, self._views)
         return view
 
     _bound = ()
+    _c = None
 
     def __call__(self, *args):
+        if self._c is not None:  # the C-level bound call: float64 vectors of the right size only
+            try:
+                return self._c(*args)
+            except (ValueError, BufferError, TypeError):
+                if len(args) != len(self._inputs) - 1:
+                    raise
+            return self._c(*(_prepare(a, b) for a, b in zip(args, self._inputs)))
         args = args + self._bound
         if self._fast is not None:
             call, fn, arg, res, iw, w, outputs, sizes = self._fast

@@ -92,9 +92,9 @@ class Robot:
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
         self._f = {name: fn.bound(params) for name, fn in self._raw.items() if name != "integrate"}
-        # Hot paths: compiled functions check argument sizes in C, so the Python-side checks
-        # run only when a call is refused (and then produce the clear error).
-        self._checked_in_c = self.backend == "compiled"
+        # The C-level bound calls of the hot paths (None for the interpreter backend).
+        self._fd_c, self._H_c, self._C_c, self._Q_c = (getattr(self._f[n], "_c", None) for n in (
+            "forward_dynamics", "mass_matrix", "nonlinear_terms", "generalized_forces"))
 
     def with_mass_properties(self, description: RobotDescription) -> "Robot":
         """The same robot (geometry, compiled code) with the masses and inertias of
@@ -209,21 +209,25 @@ class Robot:
     def _u(self, u):
         return _as_vector(u, self.nu, "u")
 
-    def _hot(self, name, args, checks):
-        if self._checked_in_c:
-            try:
-                return self._f[name](*args)
-            except ValueError:
-                pass  # a wrong shape: fall through to the checks below for the clear message
-        return self._f[name](*(check(a) for check, a in zip(checks, args)))
-
+    # The hot paths call the generated C directly (it checks argument sizes); the Python
+    # checks run only when it refuses a call, to convert the arguments or explain the refusal.
     def mass_matrix(self, q) -> np.ndarray:
         """H, P&M Eq. (9): (nv, nv), symmetric positive definite, depends on theta only."""
-        return self._hot("mass_matrix", (q,), (self._q,))
+        if self._H_c is not None:
+            try:
+                return self._H_c(q)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["mass_matrix"](self._q(q))
 
     def nonlinear_terms(self, q, v) -> np.ndarray:
         """C, P&M Eq. (10): (nv,) velocity terms so that ``H v_dot + C = Q``."""
-        return self._hot("nonlinear_terms", (q, v), (self._q, self._v))
+        if self._C_c is not None:
+            try:
+                return self._C_c(q, v)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["nonlinear_terms"](self._q(q), self._v(v))
 
     def actuator_jacobian(self, q) -> np.ndarray:
         """J_Q, P&M Eq. (14): (nu, nv), ``Q = J_Q^T u``."""
@@ -231,11 +235,21 @@ class Robot:
 
     def generalized_forces(self, q, u) -> np.ndarray:
         """Q = J_Q^T u, P&M Eq. (14): (nv,)."""
-        return self._hot("generalized_forces", (q, u), (self._q, self._u))
+        if self._Q_c is not None:
+            try:
+                return self._Q_c(q, u)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["generalized_forces"](self._q(q), self._u(u))
 
     def forward_dynamics(self, q, v, u) -> np.ndarray:
         """v_dot = H^-1 (Q - C), Eq. (10): (nv,)."""
-        return self._hot("forward_dynamics", (q, v, u), (self._q, self._v, self._u))
+        if self._fd_c is not None:
+            try:
+                return self._fd_c(q, v, u)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["forward_dynamics"](self._q(q), self._v(v), self._u(u))
 
     def forward_dynamics_batch(self, Q, V, U) -> np.ndarray:
         """v_dot of many states at once: Q (n, nq), V (n, nv), U (n, nu) -> (n, nv); any of

@@ -7,6 +7,7 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <stddef.h>
 
 typedef long long int ff_int;
 typedef int (*ff_fn)(const double** arg, double** res, ff_int* iw, double* w, int mem);
@@ -111,9 +112,149 @@ static PyObject* ff_call_batch(PyObject* self, PyObject* const* args, Py_ssize_t
   Py_RETURN_NONE;
 }
 
+/* Bound(fn, arg, res, iw, w, sizes, bound, views): a callable over one generated function with
+ * its trailing inputs fixed (``bound``, kept alive here) and its outputs written to the
+ * preallocated buffers the res slots point at; ``views`` are numpy views of those buffers in the
+ * shape to return, each copied per call.  Arguments must be C-contiguous float64 buffers of
+ * sizes[i] doubles, else ValueError (the Python caller then converts and retries). */
+typedef struct {
+  PyObject_HEAD
+  vectorcallfunc vectorcall;
+  ff_fn fn;
+  void** arg;
+  void** res;
+  ff_int* iw;
+  double* w;
+  Py_ssize_t n_free;
+  Py_ssize_t n_in;
+  Py_ssize_t sizes[FF_MAX_IO];
+  void* bound_ptr[FF_MAX_IO];
+  PyObject* bound;
+  PyObject* views;
+} Bound;
+
+static void bound_dealloc(Bound* self) {
+  Py_XDECREF(self->bound);
+  Py_XDECREF(self->views);
+  Py_TYPE(self)->tp_free((PyObject*)self);
+}
+
+static PyObject* bound_vectorcall(PyObject* obj, PyObject* const* args, size_t nargsf, PyObject* kwnames) {
+  Bound* self = (Bound*)obj;
+  Py_ssize_t nargs = PyVectorcall_NARGS(nargsf);
+  if (kwnames || nargs != self->n_free) {
+    PyErr_Format(PyExc_TypeError, "expected %zd positional arguments", self->n_free);
+    return NULL;
+  }
+  for (Py_ssize_t i = 0; i < nargs; ++i) {
+    Py_buffer view;
+    if (PyObject_GetBuffer(args[i], &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+      PyErr_Clear();
+      PyErr_SetString(PyExc_ValueError, "argument is not a float64 vector of the expected size");
+      return NULL;
+    }
+    int ok = view.itemsize == 8 && view.format && view.format[0] == 'd' && view.format[1] == 0 &&
+             view.len == 8 * self->sizes[i];
+    self->arg[i] = view.buf;
+    PyBuffer_Release(&view); /* the caller keeps the arrays alive for the call */
+    if (!ok) {
+      PyErr_SetString(PyExc_ValueError, "argument is not a float64 vector of the expected size");
+      return NULL;
+    }
+  }
+  /* the arg slots are shared by every Bound of one function (e.g. several mass models) */
+  for (Py_ssize_t k = self->n_free; k < self->n_in; ++k) self->arg[k] = self->bound_ptr[k];
+  if (self->fn((const double**)self->arg, (double**)self->res, self->iw, self->w, 0)) {
+    PyErr_SetString(PyExc_RuntimeError, "generated model function failed");
+    return NULL;
+  }
+  Py_ssize_t n_out = PyTuple_GET_SIZE(self->views);
+  if (n_out == 1) return PyObject_CallMethod(PyTuple_GET_ITEM(self->views, 0), "copy", NULL);
+  PyObject* out = PyTuple_New(n_out);
+  if (!out) return NULL;
+  for (Py_ssize_t j = 0; j < n_out; ++j) {
+    PyObject* c = PyObject_CallMethod(PyTuple_GET_ITEM(self->views, j), "copy", NULL);
+    if (!c) {
+      Py_DECREF(out);
+      return NULL;
+    }
+    PyTuple_SET_ITEM(out, j, c);
+  }
+  return out;
+}
+
+static PyObject* bound_new(PyTypeObject* type, PyObject* a, PyObject* kw) {
+  PyObject *fn, *arg, *res, *iw, *w, *sizes, *bound, *views;
+  if (!PyArg_ParseTuple(a, "OOOOOO!O!O!", &fn, &arg, &res, &iw, &w, &PyTuple_Type, &sizes, &PyTuple_Type, &bound,
+                        &PyTuple_Type, &views))
+    return NULL;
+  Py_ssize_t n_in = PyTuple_GET_SIZE(sizes), n_bound = PyTuple_GET_SIZE(bound);
+  if (n_in > FF_MAX_IO || n_bound > n_in) {
+    PyErr_SetString(PyExc_ValueError, "Bound: too many inputs");
+    return NULL;
+  }
+  Bound* self = (Bound*)type->tp_alloc(type, 0);
+  if (!self) return NULL;
+  self->vectorcall = bound_vectorcall;
+  self->fn = (ff_fn)PyLong_AsVoidPtr(fn);
+  self->arg = (void**)PyLong_AsVoidPtr(arg);
+  self->res = (void**)PyLong_AsVoidPtr(res);
+  self->iw = (ff_int*)PyLong_AsVoidPtr(iw);
+  self->w = (double*)PyLong_AsVoidPtr(w);
+  self->n_free = n_in - n_bound;
+  self->n_in = n_in;
+  for (Py_ssize_t i = 0; i < n_in; ++i) self->sizes[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(sizes, i));
+  if (PyErr_Occurred()) {
+    Py_DECREF(self);
+    return NULL;
+  }
+  for (Py_ssize_t i = 0; i < n_bound; ++i) {
+    Py_buffer view;
+    Py_ssize_t k = self->n_free + i;
+    if (PyObject_GetBuffer(PyTuple_GET_ITEM(bound, i), &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+      Py_DECREF(self);
+      return NULL;
+    }
+    int ok = view.itemsize == 8 && view.len == 8 * self->sizes[k];
+    self->bound_ptr[k] = view.buf;
+    PyBuffer_Release(&view); /* kept alive by self->bound */
+    if (!ok) {
+      PyErr_SetString(PyExc_ValueError, "Bound: a bound input has the wrong size");
+      Py_DECREF(self);
+      return NULL;
+    }
+  }
+  Py_INCREF(bound);
+  Py_INCREF(views);
+  self->bound = bound;
+  self->views = views;
+  return (PyObject*)self;
+}
+
+static PyTypeObject BoundType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "_ff_call.Bound",
+    .tp_basicsize = sizeof(Bound),
+    .tp_dealloc = (destructor)bound_dealloc,
+    .tp_vectorcall_offset = offsetof(Bound, vectorcall),
+    .tp_call = PyVectorcall_Call,
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_VECTORCALL,
+    .tp_new = bound_new,
+};
+
 static PyMethodDef methods[] = {{"call", (PyCFunction)(void (*)(void))ff_call, METH_FASTCALL, "call a generated function"},
                                 {"call_batch", (PyCFunction)(void (*)(void))ff_call_batch, METH_FASTCALL,
                                  "call a generated function over many points"},
                                 {NULL, NULL, 0, NULL}};
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_ff_call", NULL, -1, methods};
-PyMODINIT_FUNC PyInit__ff_call(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__ff_call(void) {
+  if (PyType_Ready(&BoundType) < 0) return NULL;
+  PyObject* m = PyModule_Create(&module);
+  if (!m) return NULL;
+  Py_INCREF(&BoundType);
+  if (PyModule_AddObject(m, "Bound", (PyObject*)&BoundType) < 0) {
+    Py_DECREF(&BoundType);
+    Py_DECREF(m);
+    return NULL;
+  }
+  return m;
+}
