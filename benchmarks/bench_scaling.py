@@ -130,10 +130,10 @@ def simulation(robot) -> dict:
     dt = 0.01  # inputs held over 10 ms (the Python plant's control step), the same on both sides
     n_steps = int(round(T_SIM / dt))
 
-    def ours():
+    def ours(rtol=1e-10, atol=1e-12):
         x, h = np.concatenate([q0, v0]), 0.0
         for k in range(n_steps):
-            x, h = robot.integrate(x, u_of(k * dt), dt, rtol=1e-10, atol=1e-12, h=h)
+            x, h = robot.integrate(x, u_of(k * dt), dt, rtol=rtol, atol=atol, h=h)
         return x
 
     q0_pin, v0_pin = ref.to_pinocchio(q0, v0)
@@ -152,9 +152,13 @@ def simulation(robot) -> dict:
     t0 = time.perf_counter()
     x_pin = pinocchio()
     t_pin = time.perf_counter() - t0
-    q_ref = ref.to_ours(x_pin[:ref.nq])
-    d = np.concatenate([x[:7] - q_ref[:7], wrap_angle(x[7:robot.nq] - q_ref[7:])])
-    return {"sim_ours": t_ours, "sim_pin": t_pin, "sim_dq": float(np.abs(d).max())}
+    def dq(a, b):
+        return float(np.abs(np.concatenate([a[:7] - b[:7], wrap_angle(a[7:robot.nq] - b[7:robot.nq])])).max())
+
+    # The same integrator at 100x tighter tolerances: how far apart 1e-10 runs may be at all.
+    x_tight = ours(1e-12, 1e-14)
+    return {"sim_ours": t_ours, "sim_pin": t_pin, "sim_dq": dq(x, ref.to_ours(x_pin[:ref.nq])),
+            "sim_dq_tight": dq(x, x_tight), "sim_dq_pin_tight": dq(x_tight, ref.to_ours(x_pin[:ref.nq]))}
 
 
 def main(argv=None) -> None:
@@ -212,7 +216,9 @@ def main(argv=None) -> None:
     for r in rows:
         if "sim_ours" in r:
             print(f"{r['size']}: {T_SIM:g} s simulation: Robot.integrate {r['sim_ours']:.2f} s, Pinocchio ABA + scipy "
-                  f"DOP853 {r['sim_pin']:.2f} s ({r['sim_ours'] / r['sim_pin']:.2f}x), |dq| {r['sim_dq']:.1e}")
+                  f"DOP853 {r['sim_pin']:.2f} s ({r['sim_ours'] / r['sim_pin']:.2f}x); max |q difference| at 10 s: "
+                  f"ours-Pinocchio {r['sim_dq']:.1e}, ours-ours(rtol 1e-12) {r['sim_dq_tight']:.1e}, "
+                  f"ours(rtol 1e-12)-Pinocchio {r['sim_dq_pin_tight']:.1e}")
         if "fmu_build" in r:
             print(f"{r['size']}: FMU build {r['fmu_build']:.1f} s, fmpy validation problems: {r['fmu_problems']}, "
                   f"open-loop |x_fmu - x_python| after 1 s: {r['fmu_open_loop']:.1e}")

@@ -17,8 +17,7 @@ Compiler
 --------
 One rule for the model and the FMU (:func:`find_compiler`): ``$CC`` when set (it must exist),
 else cc, gcc or clang on PATH.  Large sources are split into several translation units
-compiled in parallel (``-O1``; the functions called in inner loops ``-O2``), which keeps
-gcc's time and memory bounded as the robot grows.
+compiled in parallel at ``-O1``, which keeps gcc's time and memory bounded as the robot grows.
 """
 from __future__ import annotations
 
@@ -43,14 +42,13 @@ __all__ = ["generate_source", "build_library", "load_library", "CompiledFunction
 
 _LOG = logging.getLogger("freeflyer.cache")
 
-# Flags of every model translation unit (the FMU builder uses CFLAGS too).  -fno-math-errno lets
-# sqrt/sin/cos inline; no -ffast-math: results must match the reference to 1e-10 and be reproducible.
+# Flags of every model translation unit (the FMU builder uses CFLAGS too).  -O1, not -O2: on the
+# generated straight-line code -O2 costs ~1.8x the compile time and ran no faster (34-DOF forward
+# dynamics 32 us at -O1, 35 us at -O2, benchmarks/bench_scaling.py machine).  -fno-math-errno lets
+# sqrt inline; no -ffast-math: results must match the reference to 1e-10 and be reproducible.
+OPT_FLAGS = ["-O1"]
 COMMON_FLAGS = ["-fPIC", "-fno-math-errno"]
-CFLAGS = ["-O2", *COMMON_FLAGS, "-shared"]
-HOT_FLAGS = ["-O2"]  # functions called in inner loops (integrator, controllers)
-BULK_FLAGS = ["-O1"]  # everything else: -O2 costs twice the compile time for little gain there
-HOT_FUNCTIONS = ("forward_dynamics", "configuration_rate", "state_derivative", "mass_matrix",
-                 "nonlinear_terms", "generalized_forces")
+CFLAGS = [*OPT_FLAGS, *COMMON_FLAGS, "-shared"]
 UNIT_INSTRUCTIONS = 40000  # target size of one translation unit (CasADi instructions)
 _META_FORMAT = 2
 
@@ -237,7 +235,7 @@ def code_fingerprint() -> str:
     import casadi as ca
 
     here = Path(__file__).parent
-    flags = " ".join([*CFLAGS, *HOT_FLAGS, *BULK_FLAGS, *HOT_FUNCTIONS, str(UNIT_INSTRUCTIONS)])
+    flags = " ".join([*CFLAGS, str(UNIT_INSTRUCTIONS)])
     h = hashlib.sha256(ca.__version__.encode() + flags.encode())
     for name in ("kinematics.py", "dynamics.py", "recursive.py", "rotations.py", "codegen.py", "csrc/ff_integrator.c"):
         h.update((here / name).read_bytes())
@@ -256,9 +254,10 @@ def _callees(fn) -> set:
     return out
 
 
-def _units(functions: dict) -> list[tuple[bool, list[str]]]:
-    """Split entry points into translation units: (hot?, names).  A composition stays in
-    the unit of the functions it calls, so no code is compiled twice."""
+def _units(functions: dict) -> list[list[str]]:
+    """Split entry points into translation units of about UNIT_INSTRUCTIONS each, compiled in
+    parallel; a composition stays in the unit of the functions it calls, so no code is compiled
+    twice."""
     by_symbol = {fn.name(): name for name, fn in functions.items()}
     group = {name: name for name in functions}
 
@@ -275,21 +274,17 @@ def _units(functions: dict) -> list[tuple[bool, list[str]]]:
     groups: dict[str, list[str]] = {}
     for name in functions:
         groups.setdefault(find(name), []).append(name)
-    hot, bulk = [], []
-    for members in groups.values():
-        (hot if any(m in HOT_FUNCTIONS for m in members) else bulk).append(members)
     size = {name: max(functions[name].n_instructions(), 1) for name in functions}
-    units: list[tuple[bool, list[str]]] = []
-    for is_hot, gs in ((True, hot), (False, bulk)):
-        current, total = [], 0
-        for members in sorted(gs, key=lambda g: -sum(size[m] for m in g)):
-            n = sum(size[m] for m in members)
-            if current and total + n > UNIT_INSTRUCTIONS:
-                units.append((is_hot, current))
-                current, total = [], 0
-            current, total = current + members, total + n
-        if current:
-            units.append((is_hot, current))
+    units: list[list[str]] = []
+    current, total = [], 0
+    for members in sorted(groups.values(), key=lambda g: -sum(size[m] for m in g)):
+        n = sum(size[m] for m in members)
+        if current and total + n > UNIT_INSTRUCTIONS:
+            units.append(current)
+            current, total = [], 0
+        current, total = current + members, total + n
+    if current:
+        units.append(current)
     return units
 
 
@@ -338,14 +333,14 @@ def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | 
     with build_dir(lib_path.parent) as tmp:
         tmp = Path(tmp)
         jobs = []
-        for k, (is_hot, names) in enumerate(units):
+        for k, names in enumerate(units):
             src = tmp / f"{prefix}_{k}.c"
             text = generate_source({n: functions[n] for n in names}, f"{prefix}_{k}")
             if "state_derivative" in names:
                 text += "\n" + integrator_source()
             src.write_text(text)
             obj = tmp / f"{prefix}_{k}.o"
-            jobs.append([*compiler, *(HOT_FLAGS if is_hot else BULK_FLAGS), *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
+            jobs.append([*compiler, *OPT_FLAGS, *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
         _run_parallel(jobs, compiler, tmp)
         out = tmp / "lib.so"
         _run([*compiler, "-shared", *[j[-1] for j in jobs], "-o", str(out), "-lm"], compiler, tmp)

@@ -114,6 +114,43 @@ def _spatial_inertia(m, c, Ic):
     return ca.vertcat(ca.horzcat(Ic - m * (cx @ cx), m * cx), ca.horzcat(-m * cx, m * ca.SX.eye(3)))
 
 
+# Symmetric 6x6 matrices (spatial and articulated inertias) as nested lists whose mirrored
+# entries are the same SX node: CasADi's common-subexpression elimination does not identify
+# x*y with y*x, so a dense SX product would compute both halves.
+def _sym(M):
+    S = [[None] * 6 for _ in range(6)]
+    for i in range(6):
+        for j in range(i, 6):
+            S[i][j] = S[j][i] = M[i, j]
+    return S
+
+
+def _sym_add(A, B):
+    S = [[None] * 6 for _ in range(6)]
+    for i in range(6):
+        for j in range(i, 6):
+            S[i][j] = S[j][i] = A[i][j] + B[i][j]
+    return S
+
+
+def _sym_rank1(A, U, D):
+    """A - U U^T / D."""
+    Ud = U / D
+    S = [[None] * 6 for _ in range(6)]
+    for i in range(6):
+        for j in range(i, 6):
+            S[i][j] = S[j][i] = A[i][j] - U[i] * Ud[j]
+    return S
+
+
+def _sym_mv(A, x):
+    return ca.vertcat(*[sum((A[i][j] * x[j] for j in range(1, 6)), A[i][0] * x[0]) for i in range(6)])
+
+
+def _sym_block(A, rows, cols):
+    return ca.vertcat(*[ca.horzcat(*[A[i][j] for j in cols]) for i in rows])
+
+
 def _cross_motion(v, m):
     """v x m for spatial motion vectors (omega; v)."""
     w, vl = v[:3], v[3:]
@@ -145,7 +182,7 @@ class RecursiveCore:
         n_b = len(kin.R_0b)
         # Joint j moves body j + 1; its motion subspace about the spacecraft CM: (z; o x z).
         self.s = [ca.vertcat(z, ca.cross(kin.r_frame[j + 1] + self.rho, z)) for j, z in enumerate(kin.z_axes)]
-        self.I6 = [_spatial_inertia(masses[b], self.c_B[b], kin.R_0b[b] @ inertias[b] @ kin.R_0b[b].T)
+        self.I6 = [_sym(_spatial_inertia(masses[b], self.c_B[b], kin.R_0b[b] @ inertias[b] @ kin.R_0b[b].T))
                    for b in range(n_b)]
         self.children = [[c for c in range(n_b) if self.parent[c] == b] for b in range(n_b)]
         self._velocities()
@@ -157,10 +194,11 @@ class RecursiveCore:
         v = [ca.vertcat(self.omega3, ca.SX.zeros(3))]
         for b in range(1, n_b):
             v.append(v[self.parent[b]] + self.s[b - 1] * self.theta_dot[b - 1])
-        P = sum((self.I6[b][3:, :] @ v[b] for b in range(n_b)), ca.SX.zeros(3))
+        # linear momentum of body b: m_b (v_lin + omega x c_b)
+        P = sum((self.masses[b] * (v[b][3:] + ca.cross(v[b][:3], self.c_B[b])) for b in range(n_b)), ca.SX.zeros(3))
         shift = ca.vertcat(ca.SX.zeros(3), -P / self.M)  # a uniform translation removes it
         self.v = [vb + shift for vb in v]
-        self.h = [self.I6[b] @ self.v[b] for b in range(n_b)]  # body momenta about the spacecraft CM
+        self.h = [_sym_mv(self.I6[b], self.v[b]) for b in range(n_b)]  # body momenta about the spacecraft CM
         self.T1 = 0.5 * sum((ca.dot(self.v[b], self.h[b]) for b in range(n_b)), 0)
 
     def angular_momentum_B(self):
@@ -186,7 +224,7 @@ class RecursiveCore:
     def _composite(self):
         Ic = list(self.I6)
         for b in reversed(range(1, len(Ic))):
-            Ic[self.parent[b]] = Ic[self.parent[b]] + Ic[b]
+            Ic[self.parent[b]] = _sym_add(Ic[self.parent[b]], Ic[b])
         return Ic
 
     @property
@@ -197,20 +235,29 @@ class RecursiveCore:
         K = self.lay.n_joints
         rot, lin = self._base_rows()
         Ic = self._composite()
-        F = [Ic[j + 1] @ self.s[j] for j in range(K)]  # composite forces of unit joint rates
+        F = [_sym_mv(Ic[j + 1], self.s[j]) for j in range(K)]  # composite forces of unit joint rates
         nr = len(rot)
         n = nr + K
-        Mww = ca.SX.zeros(n, n)
-        Mwl = ca.SX.zeros(n, len(lin))
-        Mww[:nr, :nr] = Ic[0][rot, rot]
-        Mwl[:nr, :] = Ic[0][rot, lin]
+        Mww = [[None] * n for _ in range(n)]
+        Mwl = [[Ic[0][i][l] for l in lin] for i in rot] + [[F[j][l] for l in lin] for j in range(K)]
+        for a in range(nr):
+            for b in range(a, nr):
+                Mww[a][b] = Ic[0][rot[a]][rot[b]]
+            for j in range(K):
+                Mww[a][nr + j] = F[j][rot[a]]
         for j in range(K):
-            Mww[nr + j, :nr] = F[j][rot].T
-            Mww[:nr, nr + j] = F[j][rot]
-            Mwl[nr + j, :] = F[j][lin].T
             for k in self.kin.chain[j + 1]:  # ancestors of joint j, itself included
-                Mww[nr + j, nr + k] = Mww[nr + k, nr + j] = ca.dot(self.s[k], F[j])
-        return Mww - (Mwl @ Mwl.T) / self.M
+                Mww[nr + k][nr + j] = ca.dot(self.s[k], F[j])
+        # Schur complement, upper triangle, mirrored; entries of unrelated joints are 0 in Mww
+        inv_M = 1 / self.M
+        Mwl_s = [[x * inv_M for x in row] for row in Mwl]
+        H = [[None] * n for _ in range(n)]
+        for a in range(n):
+            for b in range(a, n):
+                corr = sum((Mwl[a][l] * Mwl_s[b][l] for l in range(1, len(lin))), Mwl[a][0] * Mwl_s[b][0])
+                base = Mww[a][b] if Mww[a][b] is not None else 0
+                H[a][b] = H[b][a] = base - corr
+        return ca.vertcat(*[ca.horzcat(*row) for row in H])
 
     def mass_matrix(self):
         """H of P&M Eq. (9): blkdiag(M 1, H_r(theta))."""
@@ -229,7 +276,7 @@ class RecursiveCore:
         a = [ca.SX.zeros(6)]
         for b in range(1, n_b):
             a.append(a[self.parent[b]] + _cross_motion(self.v[b], self.s[b - 1]) * self.theta_dot[b - 1])
-        f = [self.I6[b] @ a[b] + _cross_force(self.v[b], self.h[b]) for b in range(n_b)]
+        f = [_sym_mv(self.I6[b], a[b]) + _cross_force(self.v[b], self.h[b]) for b in range(n_b)]
         for b in reversed(range(1, n_b)):
             f[self.parent[b]] = f[self.parent[b]] + f[b]
         # A uniform base acceleration delta (every body gets (0; delta)) cancels the total force;
@@ -264,16 +311,16 @@ class RecursiveCore:
         U, D, uu = [None] * n_b, [None] * n_b, [None] * n_b
         for b in reversed(range(1, n_b)):
             s = self.s[b - 1]
-            U[b] = IA[b] @ s
+            U[b] = _sym_mv(IA[b], s)
             D[b] = ca.dot(s, U[b])
             uu[b] = tau[b - 1] - ca.dot(s, pA[b])
-            Ia = IA[b] - (U[b] @ U[b].T) / D[b]
-            pa = pA[b] + Ia @ c[b] + U[b] * (uu[b] / D[b])
-            IA[self.parent[b]] = IA[self.parent[b]] + Ia
+            Ia = _sym_rank1(IA[b], U[b], D[b])
+            pa = pA[b] + _sym_mv(Ia, c[b]) + U[b] * (uu[b] / D[b])
+            IA[self.parent[b]] = _sym_add(IA[self.parent[b]], Ia)
             pA[self.parent[b]] = pA[self.parent[b]] + pa
         rot, lin = self._base_rows()
         sel = rot + lin
-        a0_sel = ldl_solve(IA[0][sel, sel], (f_ext - pA[0])[sel])
+        a0_sel = ldl_solve(_sym_block(IA[0], sel, sel), (f_ext - pA[0])[sel])
         a = [ca.SX.zeros(6)] * n_b
         a0 = ca.SX.zeros(6)
         for k, i in enumerate(sel):

@@ -100,11 +100,14 @@ static PyObject* ff_call_batch(PyObject* self, PyObject* const* args, Py_ssize_t
   if (views(args[6], args[8], n, 1, out_base, out_stride) < 0) return NULL;
   Py_ssize_t n_in = PyTuple_GET_SIZE(args[5]), n_out = PyTuple_GET_SIZE(args[6]);
   int failed = 0;
+  void* saved[FF_MAX_IO];
+  for (Py_ssize_t j = 0; j < n_out; ++j) saved[j] = res[j];
   for (Py_ssize_t k = 0; k < n && !failed; ++k) {
     for (Py_ssize_t i = 0; i < n_in; ++i) arg[i] = in_base[i] + k * in_stride[i];
     for (Py_ssize_t j = 0; j < n_out; ++j) res[j] = out_base[j] + k * out_stride[j];
     failed = fn(arg, res, iw, w, 0);
   }
+  for (Py_ssize_t j = 0; j < n_out; ++j) res[j] = saved[j]; /* the single-call paths own these slots */
   if (failed) {
     PyErr_SetString(PyExc_RuntimeError, "generated model function failed");
     return NULL;
@@ -129,6 +132,8 @@ typedef struct {
   Py_ssize_t n_in;
   Py_ssize_t sizes[FF_MAX_IO];
   void* bound_ptr[FF_MAX_IO];
+  Py_ssize_t n_out;
+  void* res_ptr[FF_MAX_IO];
   PyObject* bound;
   PyObject* views;
 } Bound;
@@ -164,6 +169,7 @@ static PyObject* bound_vectorcall(PyObject* obj, PyObject* const* args, size_t n
   }
   /* the arg slots are shared by every Bound of one function (e.g. several mass models) */
   for (Py_ssize_t k = self->n_free; k < self->n_in; ++k) self->arg[k] = self->bound_ptr[k];
+  for (Py_ssize_t j = 0; j < self->n_out; ++j) self->res[j] = self->res_ptr[j]; /* call_batch moves them */
   if (self->fn((const double**)self->arg, (double**)self->res, self->iw, self->w, 0)) {
     PyErr_SetString(PyExc_RuntimeError, "generated model function failed");
     return NULL;
@@ -224,6 +230,13 @@ static PyObject* bound_new(PyTypeObject* type, PyObject* a, PyObject* kw) {
       return NULL;
     }
   }
+  self->n_out = PyTuple_GET_SIZE(views);
+  if (self->n_out > FF_MAX_IO) {
+    PyErr_SetString(PyExc_ValueError, "Bound: too many outputs");
+    Py_DECREF(self);
+    return NULL;
+  }
+  for (Py_ssize_t j = 0; j < self->n_out; ++j) self->res_ptr[j] = self->res[j];
   Py_INCREF(bound);
   Py_INCREF(views);
   self->bound = bound;
