@@ -12,7 +12,7 @@ For each A x L (links 5-20 kg, 0.3-1 m, axes alternating z, y, x; the YAML is ge
 * per call from Python in this process, against Pinocchio on the robot's own URDF export:
   ``forward_dynamics`` vs ``pin.aba`` (thrusters as ``fext``), ``mass_matrix`` vs ``pin.crba``,
   and ``forward_dynamics_batch`` over 1000 states (per state);
-* for ``--sim`` sizes: a 10 s simulation (joint torques at 30 % of their limits, sinusoidal)
+* for ``--sim`` sizes: a 10 s simulation (joint torques at 2 % of their limits, sinusoidal)
   with the project's integrator (``Robot.integrate``, Dormand-Prince 5(4) in C) vs Pinocchio
   ABA + scipy DOP853, both rtol 1e-10, atol 1e-12;
 * for ``--fmu`` sizes: the FMI 2.0 plant FMU build time, ``fmpy`` validation and a 1 s
@@ -52,8 +52,9 @@ t1 = time.perf_counter()
 robot = freeflyer.load_robot(sys.argv[1])
 t2 = time.perf_counter()
 robot.forward_dynamics(robot.home_configuration(), robot.neutral_velocity(), __import__("numpy").zeros(robot.nu))
-rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-print(json.dumps({"import": t1 - t0, "load": t2 - t1, "backend": robot.backend, "child_rss_mb": rss}))
+kids, me = resource.getrusage(resource.RUSAGE_CHILDREN), resource.getrusage(resource.RUSAGE_SELF)
+print(json.dumps({"import": t1 - t0, "load": t2 - t1, "backend": robot.backend, "child_rss_mb": kids.ru_maxrss / 1024.0,
+                  "cpu": kids.ru_utime + kids.ru_stime + me.ru_utime + me.ru_stime}))
 """
 
 
@@ -125,7 +126,9 @@ def simulation(robot) -> dict:
     from scipy.integrate import solve_ivp
 
     ref = PinocchioReference(robot)
-    u_of = joint_torques(robot)
+    # 2 % of the joint limits (1 N m): at 30 % the 28 links whirl chaotically within seconds and two
+    # runs of one engine at rtol 1e-10 and 1e-12 end radians apart, which would compare nothing.
+    u_of = joint_torques(robot, amplitude=0.02)
     q0, v0 = robot.home_configuration(), np.zeros(robot.nv)
     dt = 0.01  # inputs held over 10 ms (the Python plant's control step), the same on both sides
     n_steps = int(round(T_SIM / dt))
@@ -189,7 +192,7 @@ def main(argv=None) -> None:
                     shutil.copy2(f, cache / f.name)
                 cold = child_load(yaml_path, cache)
                 warm = min((child_load(yaml_path, cache) for _ in range(3)), key=lambda r: r["load"])
-                row.update(cold=cold["load"], gcc_rss_mb=cold["child_rss_mb"], warm=warm["load"],
+                row.update(cold=cold["load"], cold_cpu=cold["cpu"], gcc_rss_mb=cold["child_rss_mb"], warm=warm["load"],
                            backend=cold["backend"])
                 os.environ["FREEFLYER_CACHE_DIR"] = str(cache)
             robot = freeflyer.load_robot(yaml_path)
@@ -204,11 +207,12 @@ def main(argv=None) -> None:
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print()
-    print("| robot (AxL) | DOF | cold load_robot | gcc peak RSS | generated C | warm load | FD vs ABA (us) | "
+    print("| robot (AxL) | DOF | cold load_robot (CPU) | gcc peak RSS | generated C | warm load | FD vs ABA (us) | "
           "H vs CRBA (us) | FD batch per state |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['size']} | {r['dof']} | {r.get('cold', float('nan')):.1f} s | {r.get('gcc_rss_mb', float('nan')):.0f} MB "
+        print(f"| {r['size']} | {r['dof']} | {r.get('cold', float('nan')):.1f} s ({r.get('cold_cpu', float('nan')):.0f} s) "
+              f"| {r.get('gcc_rss_mb', float('nan')):.0f} MB "
               f"| {r['c_mb']:.2f} MB | {r.get('warm', float('nan')):.3f} s "
               f"| {r['fd'] / r['aba']:.2f}x ({r['fd'] * 1e6:.1f} / {r['aba'] * 1e6:.1f}) "
               f"| {r['H'] / r['crba']:.2f}x ({r['H'] * 1e6:.1f} / {r['crba'] * 1e6:.1f}) "

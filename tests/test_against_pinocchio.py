@@ -7,11 +7,9 @@ tensors) and a planar robot with two arms of 3 links.  Each quantity is compared
 random states and inputs from a generator seeded per robot; trajectories are integrated
 for 2 s in both engines' own coordinates.
 
-The large random spatial robot is evaluated through CasADi's virtual machine
-(``backend="casadi"``, the same SX graph that the C code is generated from): its
-generated C source is ~24 MB and takes ~8 minutes to compile at -O2, which would
-dominate this module whenever the code cache is cold.  Set ``FF_PIN_RANDOM_BACKEND=auto``
-to compile it instead.  Every other robot uses the default (compiled) backend.
+Every robot uses the default (compiled) backend; the random spatial robot's code (recursive
+fast path, ~1 MB of C) compiles in seconds.  ``FF_PIN_RANDOM_BACKEND=casadi`` evaluates it
+through CasADi's virtual machine instead (the same SX graph the C is generated from).
 """
 from __future__ import annotations
 
@@ -35,7 +33,7 @@ from random_robots import random_robot_dict  # noqa: E402
 
 N_SAMPLES = 20
 T_FINAL = 2.0
-RANDOM_SPATIAL_BACKEND = os.environ.get("FF_PIN_RANDOM_BACKEND", "casadi")
+RANDOM_SPATIAL_BACKEND = os.environ.get("FF_PIN_RANDOM_BACKEND", "auto")
 
 
 def _builtin(name):

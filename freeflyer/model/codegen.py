@@ -329,6 +329,7 @@ def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | 
     """
     compiler = compiler or find_compiler()
     lib_path = _library_paths(prefix, key)
+    t0 = time.perf_counter()
     units = _units(functions)
     with build_dir(lib_path.parent) as tmp:
         tmp = Path(tmp)
@@ -341,7 +342,10 @@ def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | 
             src.write_text(text)
             obj = tmp / f"{prefix}_{k}.o"
             jobs.append([*compiler, *OPT_FLAGS, *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
+        t1 = time.perf_counter()
         _run_parallel(jobs, compiler, tmp)
+        _LOG.debug("%s: %d units generated in %.1f s, compiled in %.1f s", prefix, len(units), t1 - t0,
+                   time.perf_counter() - t1)
         out = tmp / "lib.so"
         _run([*compiler, "-shared", *[j[-1] for j in jobs], "-o", str(out), "-lm"], compiler, tmp)
         os.chmod(out, 0o777 & ~_umask())
