@@ -49,6 +49,16 @@ def best_per_call(fn, reps: int, batches: int) -> float:
     return best
 
 
+def paired_per_call(fn_a, fn_b, reps: int, batches: int) -> tuple[float, float]:
+    """Best per-call times of two functions timed in alternating batches (load from other
+    processes on a shared machine then hits both alike)."""
+    best_a = best_b = np.inf
+    for _ in range(3 * batches):
+        best_a = min(best_a, best_per_call(fn_a, reps, 1))
+        best_b = min(best_b, best_per_call(fn_b, reps, 1))
+    return best_a, best_b
+
+
 def best_run(fn, runs: int):
     """(best wall time in s, last result) of ``runs`` full runs."""
     best, out = np.inf, None
@@ -101,14 +111,18 @@ def bench_robot(name: str, reps: int, batches: int, runs: int) -> list[tuple]:
     assert np.abs(robot.forward_dynamics(q, v, u) - ref.forward_dynamics(q, v, u)).max() < 1e-9
 
     rows = []
-    t_ours = best_per_call(lambda: robot.forward_dynamics(q, v, u), reps, batches)
-    t_pin = best_per_call(lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps, batches)
+    t_ours, t_pin = paired_per_call(lambda: robot.forward_dynamics(q, v, u),
+                                    lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps, batches)
     rows.append((name, "forward dynamics / aba", t_ours, t_pin, _raw_note(robot, "forward_dynamics", (q, v, u), reps, batches)))
-    t_ours = best_per_call(lambda: robot.mass_matrix(q), reps, batches)
-    t_pin = best_per_call(lambda: pin.crba(model, data, q_pin), reps, batches)
+    n = 1000
+    Q = np.array([robot.random_state(rng)[0] for _ in range(n)])
+    V, U = rng.normal(size=(n, robot.nv)), rng.uniform(-1, 1, (n, robot.nu)) * robot.actuator_limits
+    t_batch = best_per_call(lambda: robot.forward_dynamics_batch(Q, V, U), max(reps // n, 1), 3 * batches)
+    rows.append((name, "forward_dynamics_batch (1000) / aba", t_batch / n, t_pin, "per state"))
+    t_ours, t_pin = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps, batches)
     rows.append((name, "mass matrix / crba", t_ours, t_pin, _raw_note(robot, "mass_matrix", (q,), reps, batches)))
-    t_ours = best_per_call(lambda: robot.state_derivative(x, u), reps, batches)
-    t_pin = best_per_call(lambda: ref.state_derivative_pin(x_pin, u), reps, batches)
+    t_ours, t_pin = paired_per_call(lambda: robot.state_derivative(x, u), lambda: ref.state_derivative_pin(x_pin, u),
+                                    reps, batches)
     rows.append((name, "state derivative (RHS)", t_ours, t_pin, ""))
 
     # 15 s free-floating simulation, same integrator and settings on both sides.

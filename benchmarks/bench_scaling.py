@@ -76,6 +76,16 @@ def best_per_call(fn, reps: int, batches: int = 5) -> float:
     return best
 
 
+def paired_per_call(fn_a, fn_b, reps: int, batches: int = 21) -> tuple[float, float]:
+    """Best per-call times of two functions timed in alternating batches, so that load from
+    other processes on a shared machine hits both alike."""
+    best_a = best_b = np.inf
+    for _ in range(batches):
+        best_a = min(best_a, best_per_call(fn_a, reps, 1))
+        best_b = min(best_b, best_per_call(fn_b, reps, 1))
+    return best_a, best_b
+
+
 def write_yaml(A: int, L: int, folder: Path) -> Path:
     import yaml
 
@@ -109,10 +119,9 @@ def per_call(robot, reps: int) -> dict:
     err = np.abs(robot.forward_dynamics(q, v, u) - ref.forward_dynamics(q, v, u)).max()
     scale = np.abs(ref.forward_dynamics(q, v, u)).max()
     out = {"fd_err_rel": err / scale}
-    out["fd"] = best_per_call(lambda: robot.forward_dynamics(q, v, u), reps)
-    out["aba"] = best_per_call(lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps)
-    out["H"] = best_per_call(lambda: robot.mass_matrix(q), reps)
-    out["crba"] = best_per_call(lambda: pin.crba(model, data, q_pin), reps)
+    out["fd"], out["aba"] = paired_per_call(lambda: robot.forward_dynamics(q, v, u),
+                                            lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps)
+    out["H"], out["crba"] = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps)
     n = 1000
     Q = np.array([robot.random_state(rng)[0] for _ in range(n)])
     V = rng.normal(size=(n, robot.nv))

@@ -67,8 +67,10 @@ def test_forward_dynamics_solves_equations_of_motion(builtin_robot, rng):
         q, v = builtin_robot.random_state(rng)
         u = rng.normal(size=builtin_robot.nu)
         a = builtin_robot.forward_dynamics(q, v, u)
-        residual = builtin_robot.mass_matrix(q) @ a + builtin_robot.nonlinear_terms(q, v) - builtin_robot.generalized_forces(q, u)
-        assert np.abs(residual).max() <= 1e-11 * max(1.0, np.abs(builtin_robot.generalized_forces(q, u)).max())
+        Ha, C, Q = builtin_robot.mass_matrix(q) @ a, builtin_robot.nonlinear_terms(q, v), builtin_robot.generalized_forces(q, u)
+        # rounding is relative to the terms summed (H a and C reach ~1e3 on uy_3dof while Q is ~1)
+        scale = max(1.0, np.abs(Ha).max(), np.abs(C).max(), np.abs(Q).max())
+        assert np.abs(Ha + C - Q).max() <= 1e-13 * scale
 
 
 def test_thrust_accelerates_cm_by_force_over_mass(builtin_robot, rng):

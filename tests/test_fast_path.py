@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import os
+import shutil
 import sys
 import zipfile
 from pathlib import Path
@@ -207,12 +208,17 @@ def test_damaged_library_is_rebuilt(fresh_cache, monkeypatch, caplog, damage):
     expected = robot.forward_dynamics(q, v, u)
     (lib,) = _model_libraries(fresh_cache)
     size = lib.stat().st_size
+    # The damage arrives as a new file, as from another process: this process has the library
+    # mapped, and damaging that very file in place would crash the test run itself.
+    damaged = lib.with_name("damaged.tmp")
+    shutil.copyfile(lib, damaged)
     if damage == "truncated":
-        os.truncate(lib, 1000)
+        os.truncate(damaged, 1000)
     elif damage == "empty":
-        lib.write_bytes(b"")
+        damaged.write_bytes(b"")
     else:
-        lib.write_bytes(np.random.default_rng(0).bytes(size))
+        damaged.write_bytes(np.random.default_rng(0).bytes(size))
+    os.replace(damaged, lib)
     monkeypatch.setattr(robot_module, "_CODE_CACHE", {})
     with caplog.at_level(logging.WARNING, logger="freeflyer.cache"):
         again = freeflyer.load_robot(TINY)
@@ -224,9 +230,17 @@ def test_damaged_library_is_rebuilt(fresh_cache, monkeypatch, caplog, damage):
     assert not list(fresh_cache.glob("tmp-build-*"))
 
 
-def test_damaged_call_extension_is_rebuilt(fresh_cache, caplog):
-    assert codegen._load_fast_call() is not None
-    (ext,) = [p for p in fresh_cache.glob("_ff_call_*") if p.suffix != ".json"]
+def test_damaged_call_extension_is_rebuilt(fresh_cache, monkeypatch, caplog):
+    loaded = codegen._fast_call()
+    assert loaded is not None
+    # A copy of this process's extension in another cache (a new file: truncating a library the
+    # process has mapped would be the very Bus error the check prevents, raised by the test).
+    other = fresh_cache / "other"
+    other.mkdir()
+    monkeypatch.setenv("FREEFLYER_CACHE_DIR", str(other))
+    ext = other / Path(loaded.__file__).name
+    shutil.copyfile(loaded.__file__, ext)
+    shutil.copyfile(loaded.__file__ + ".json", str(ext) + ".json")
     os.truncate(ext, 100)
     with caplog.at_level(logging.WARNING, logger="freeflyer.cache"):
         mod = codegen._load_fast_call()

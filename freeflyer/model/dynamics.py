@@ -1,17 +1,27 @@
 """The free-flyer's equations of motion, derived once, symbolically (CasADi SX).
 
-Everything here is built from :func:`freeflyer.model.kinematics.body_kinematics`:
+The entry points (:func:`derive_functions`) are the papers' quantities:
 
-* kinetic energy T = T0 + T1, P&M Eq. (8), giving H (Eq. 9),
-* the quasi-Lagrangian nonlinear terms C (Eq. 10),
-* the actuator Jacobian J_Q and Q = J_Q^T u (Eq. 14),
+* H of P&M Eq. (9), the nonlinear terms C (Eq. 10), the actuator Jacobian J_Q and
+  Q = J_Q^T u (Eq. 14), the accelerations v_dot = H^-1 (Q - C),
 * the Euler-angle form H_delta, C_delta, Q_delta (Eq. 15-19),
 * momenta (U&Y Eq. 2-3), the extended Jacobian, the inertia matrices and the
-  generalized Jacobian J* (U&Y Eq. 15-20).
+  generalized Jacobian J* (U&Y Eq. 15-20), task rows for the controllers.
 
-The resulting :class:`casadi.Function` objects are evaluated directly or
-emitted as C (:mod:`freeflyer.model.codegen`) for fast evaluation and for the FMU;
-no second copy of the dynamics exists anywhere.
+They are written once (:func:`_derive`) over a *core* that supplies H_r, C, the body
+kinematics and momenta in the barycentric coordinates.  Two cores exist:
+
+* :class:`freeflyer.model.recursive.RecursiveCore` (the default, what is compiled): tree
+  recursions -- articulated-body, Newton-Euler, composite-rigid-body -- whose symbolic size
+  grows about linearly with the joints;
+* :class:`LagrangianCore`, the papers' formulation: barycentric vectors
+  (:func:`freeflyer.model.kinematics.body_kinematics`), kinetic energy T = T0 + T1 (Eq. 8),
+  H as its Hessian, C quasi-Lagrangian; the reference the fast path is tested against
+  (``method="lagrangian"``).
+
+The resulting :class:`casadi.Function` objects are evaluated directly or emitted as C
+(:mod:`freeflyer.model.codegen`) for fast evaluation and for the FMU; the Python simulator,
+the controllers and the FMU evaluate the same generated code.
 
 Coordinates
 -----------
