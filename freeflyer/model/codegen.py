@@ -86,10 +86,11 @@ def find_compiler(cc: str | None = None, source: str = "CC") -> list[str]:
                         "(e.g. apt-get install gcc) or set CC")
 
 
-def find_c_compiler() -> list[str] | None:
-    """:func:`find_compiler`, or None when there is none."""
+def find_c_compiler() -> str | None:
+    """The compiler executable :func:`find_compiler` picks (without extra ``$CC`` words),
+    or None when there is none."""
     try:
-        return find_compiler()
+        return find_compiler()[0]
     except CompilerError:
         return None
 
@@ -573,8 +574,9 @@ def _load_fast_call():
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     path = cache_dir() / f"_ff_call_{tag}{suffix}"
     if verified(path, "call extension") is None:
-        cc = find_c_compiler()
-        if cc is None:
+        try:
+            cc = find_compiler()
+        except CompilerError:
             return None
         with build_dir(path.parent) as tmp:
             out = Path(tmp, "ext.so")
