@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import logging
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Mapping
@@ -78,15 +79,22 @@ class Robot:
         self.description = description
         self.layout = Layout(description.planar, description.n_joints)
         self.nq, self.nv, self.nu = self.layout.nq, self.layout.nv, self.layout.nu
-        self.symbolic, self._raw, self.backend = _model_code(description, backend)
+        self._code = _model_code(description, backend)
+        self._raw, self.backend = self._code.raw, self._code.backend
         self._bind(mass_parameters(description))
+
+    @property
+    def symbolic(self) -> dict[str, ca.Function]:
+        """The CasADi Functions of this robot (derived on first use; the FMU builder and the
+        interpreter backend use them, a compiled robot loaded from the cache does not)."""
+        return self._code.symbolic
 
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
         self._f = {name: fn.bound(params) for name, fn in self._raw.items() if name != "integrate"}
-        # Hot paths: compiled functions check argument sizes in C, so the Python-side checks
-        # run only when a call is refused (and then produce the clear error).
-        self._checked_in_c = self.backend == "compiled"
+        # The C-level bound calls of the hot paths (None for the interpreter backend).
+        self._fd_c, self._H_c, self._C_c, self._Q_c = (getattr(self._f[n], "_c", None) for n in (
+            "forward_dynamics", "mass_matrix", "nonlinear_terms", "generalized_forces"))
 
     def with_mass_properties(self, description: RobotDescription) -> "Robot":
         """The same robot (geometry, compiled code) with the masses and inertias of
@@ -201,21 +209,25 @@ class Robot:
     def _u(self, u):
         return _as_vector(u, self.nu, "u")
 
-    def _hot(self, name, args, checks):
-        if self._checked_in_c:
-            try:
-                return self._f[name](*args)
-            except ValueError:
-                pass  # a wrong shape: fall through to the checks below for the clear message
-        return self._f[name](*(check(a) for check, a in zip(checks, args)))
-
+    # The hot paths call the generated C directly (it checks argument sizes); the Python
+    # checks run only when it refuses a call, to convert the arguments or explain the refusal.
     def mass_matrix(self, q) -> np.ndarray:
         """H, P&M Eq. (9): (nv, nv), symmetric positive definite, depends on theta only."""
-        return self._hot("mass_matrix", (q,), (self._q,))
+        if self._H_c is not None:
+            try:
+                return self._H_c(q)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["mass_matrix"](self._q(q))
 
     def nonlinear_terms(self, q, v) -> np.ndarray:
         """C, P&M Eq. (10): (nv,) velocity terms so that ``H v_dot + C = Q``."""
-        return self._hot("nonlinear_terms", (q, v), (self._q, self._v))
+        if self._C_c is not None:
+            try:
+                return self._C_c(q, v)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["nonlinear_terms"](self._q(q), self._v(v))
 
     def actuator_jacobian(self, q) -> np.ndarray:
         """J_Q, P&M Eq. (14): (nu, nv), ``Q = J_Q^T u``."""
@@ -223,11 +235,35 @@ class Robot:
 
     def generalized_forces(self, q, u) -> np.ndarray:
         """Q = J_Q^T u, P&M Eq. (14): (nv,)."""
-        return self._hot("generalized_forces", (q, u), (self._q, self._u))
+        if self._Q_c is not None:
+            try:
+                return self._Q_c(q, u)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["generalized_forces"](self._q(q), self._u(u))
 
     def forward_dynamics(self, q, v, u) -> np.ndarray:
         """v_dot = H^-1 (Q - C), Eq. (10): (nv,)."""
-        return self._hot("forward_dynamics", (q, v, u), (self._q, self._v, self._u))
+        if self._fd_c is not None:
+            try:
+                return self._fd_c(q, v, u)
+            except (ValueError, TypeError, BufferError):
+                pass
+        return self._f["forward_dynamics"](self._q(q), self._v(v), self._u(u))
+
+    def forward_dynamics_batch(self, Q, V, U) -> np.ndarray:
+        """v_dot of many states at once: Q (n, nq), V (n, nv), U (n, nu) -> (n, nv); any of
+        them may be one vector shared by all n states.  One call into C for all of them."""
+        arrays = []
+        for a, size, what in ((Q, self.nq, "Q"), (V, self.nv, "V"), (U, self.nu, "U")):
+            a = np.asarray(a, dtype=float)
+            if a.ndim not in (1, 2) or a.shape[-1] != size:
+                raise ValueError(f"forward_dynamics_batch: {what} must have shape (n, {size}) or ({size},), got {a.shape}")
+            arrays.append(a)
+        rows = {a.shape[0] for a in arrays if a.ndim == 2}
+        if len(rows) > 1:
+            raise ValueError(f"forward_dynamics_batch: Q, V and U have different numbers of rows {sorted(rows)}")
+        return self._f["forward_dynamics"].batch(*arrays)
 
     def configuration_rate(self, q, v) -> np.ndarray:
         """q_dot (nq,): identity for planar robots; quaternion kinematics for spatial."""
@@ -428,29 +464,61 @@ class _CasadiCall:
         arrs = [a.ravel() if a.shape[1] == 1 else a for a in arrs]
         return arrs[0] if len(arrs) == 1 else arrs
 
+    def batch(self, *args) -> np.ndarray:
+        args = args + self._bound
+        n = max((np.shape(a)[0] for a in args if np.ndim(a) == 2), default=1)
+        cols = [np.asarray(a, dtype=float).T if np.ndim(a) == 2 else np.asarray(a, dtype=float) for a in args]
+        return np.asarray(self.fn.map(n)(*cols).full()).T
+
+
+class _ModelCode:
+    """The callables of one robot geometry; the symbolic Functions are derived only when
+    asked for (a compiled cache hit needs none)."""
+
+    def __init__(self, desc: RobotDescription, raw: dict, backend: str, symbolic: dict | None = None):
+        self._desc, self.raw, self.backend = desc, raw, backend
+        if symbolic is not None:
+            self.__dict__["symbolic"] = symbolic
+
+    @cached_property
+    def symbolic(self) -> dict:
+        return derive_functions(self._desc)
+
 
 _CODE_CACHE: dict = {}  # geometry key -> derived and compiled functions; see _model_code
+_LOG = logging.getLogger("freeflyer.model")
 
 
-def _model_code(desc: RobotDescription, backend: str):
-    """(symbolic functions, callables, backend name) for a robot's geometry.
+def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
+    """The compiled (or interpreted) entry points of a robot's geometry.
 
     The derivation depends on the geometry only (masses and inertias are inputs), so robots
     of one geometry -- every job of a sweep in a worker process -- share it. The cache holds
     pure functions keyed by content: it never carries results from one job to the next.
+    A compiled library in the disk cache is loaded without deriving anything.
     """
     key = (_geometry_key(desc), backend)
     hit = _CODE_CACHE.get(key)
     if hit is not None:
         return hit
-    symbolic = derive_functions(desc)
-    compiled = None
+    entry = None
     if backend in ("auto", "compiled"):
-        compiled = codegen.compile_functions(symbolic, prefix=f"ff_{_c_ident(desc.name)}", key=key[0])
-        if compiled is None and backend == "compiled":
-            raise RuntimeError("backend='compiled' needs a C compiler (set CC or install gcc)")
-    raw = compiled if compiled else {k: _CasadiCall(f) for k, f in symbolic.items()}
-    entry = (symbolic, raw, "compiled" if compiled else "casadi")
+        prefix = f"ff_{_c_ident(desc.name)}"
+        raw = codegen.load_library(prefix, key[0])
+        if raw is not None:
+            entry = _ModelCode(desc, raw, "compiled")
+        else:
+            try:
+                compiler = codegen.find_compiler()
+                symbolic = derive_functions(desc)
+                entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler), "compiled", symbolic)
+            except codegen.CompilerError as exc:
+                if backend == "compiled":
+                    raise codegen.CompilerError(f"backend='compiled': {exc}") from None
+                _LOG.warning("%s -- evaluating %s with the CasADi interpreter instead (slower)", exc, desc.name)
+    if entry is None:
+        symbolic = derive_functions(desc)
+        entry = _ModelCode(desc, {k: _CasadiCall(f) for k, f in symbolic.items()}, "casadi", symbolic)
     if len(_CODE_CACHE) > 64:
         _CODE_CACHE.clear()
     _CODE_CACHE[key] = entry
