@@ -35,6 +35,13 @@ def provenance() -> dict[str, str]:
     return {"git_commit": commit, "package_versions": json.dumps(versions)}
 
 
+def _chmod_by_umask(path) -> None:
+    """mkstemp creates 0600; give the file the mode a plain open() would (0666 & ~umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 def write_results(path, frame: pd.DataFrame, meta: dict[str, str]) -> Path:
     """Write ``frame`` to ``path`` atomically (temp file + rename): never a partial file."""
     path = Path(path)
@@ -47,6 +54,7 @@ def write_results(path, frame: pd.DataFrame, meta: dict[str, str]) -> Path:
     os.close(fd)
     try:
         pq.write_table(table, tmp)
+        _chmod_by_umask(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -69,5 +77,6 @@ def write_json_atomic(path, payload) -> Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".json.tmp")
     with os.fdopen(fd, "w") as fh:
         json.dump(payload, fh, indent=2, default=float)
+    _chmod_by_umask(tmp)
     os.replace(tmp, path)
     return path
