@@ -154,3 +154,37 @@ def test_initial_state_is_the_papers(mb1_run, pm_robot):
     np.testing.assert_allclose(_rot(q[2]).T @ v_sc, [0.01, 0.01], atol=1e-12)
     assert v[2] == pytest.approx(0.001)
     np.testing.assert_allclose(v[3:], 0.0, atol=0)
+
+
+def test_every_setting_reaches_the_scenario(pm_robot):
+    """Each scenario/planner key of the run config lands in its own CaptureSettings field
+    (distinct values, so a swapped or dropped key shows)."""
+    from freeflyer.scenarios.maneuver import build_scenario
+
+    over = {"planner.a1": "[0.31,0.29]", "planner.decel_ratio": "0.23", "planner.a1_rot": "0.061",
+            "planner.decel_ratio_rot": "0.47", "planner.rot_time_fraction": "0.66", "planner.standoff": "1.05",
+            "planner.grasp_half_width": "0.09", "planner.grasp_misalignment_deg": "2.5",
+            "planner.reach_margin": "0.93", "planner.replan_tolerance": "0.021", "scenario.t_f": "14.5",
+            "scenario.x_obj0": "[3.1,3.9]", "scenario.v_obj0": "[0.051,0.099]", "scenario.v0": "[0.011,0.009]",
+            "scenario.omega0": "0.0012", "scenario.target_dv_time": "3.3", "scenario.target_dv": "[0.002,0.001]"}
+    cfg = compose_run([f"{k}={v}" for k, v in over.items()])
+    s = build_scenario(pm_robot, cfg).s
+    expected = {"a1": (0.31, 0.29), "decel_ratio": 0.23, "a1_rot": 0.061, "decel_ratio_rot": 0.47,
+                "rot_time_fraction": 0.66, "standoff": 1.05, "grasp_half_width": 0.09,
+                "grasp_misalignment_deg": 2.5, "reach_margin": 0.93, "replan_tolerance": 0.021, "t_f": 14.5,
+                "x_obj0_B": (3.1, 3.9), "v_obj0_B": (0.051, 0.099), "v0_B": (0.011, 0.009), "omega0": 0.0012,
+                "target_dv_time": 3.3, "target_dv": (0.002, 0.001)}
+    for field, value in expected.items():
+        assert getattr(s, field) == pytest.approx(value), field
+
+
+def test_misaligned_grasp_turns_the_final_attitude(pm_robot):
+    """Fig. 5(b): grasp_misalignment_deg rotates the planned final attitude by that angle."""
+    from freeflyer.scenarios.maneuver import build_scenario
+
+    a = build_scenario(pm_robot, compose_run([]))
+    b = build_scenario(pm_robot, compose_run(["planner.grasp_misalignment_deg=5.0"]))
+    assert float(wrap_angle(b.theta_f - a.theta_f)) == pytest.approx(np.radians(5.0), abs=1e-12)
+    th_a, _, _ = a.plan.evaluate_rotation(10.5)
+    th_b, _, _ = b.plan.evaluate_rotation(10.5)
+    assert float(wrap_angle(th_b - th_a)) == pytest.approx(np.radians(5.0), abs=1e-9)

@@ -106,11 +106,11 @@ def spatial_selection(robot):
     return OutputSelection(tuple(("task", i) for i in range(n)), angular, tuple(str(i) for i in range(n)))
 
 
-def planar_state(robot, rng):
+def planar_state(robot, rng, v_scale=0.2):
     q = robot.home_configuration()
     q[:3] += rng.normal(scale=0.3, size=3)
     q[3:] += rng.uniform(-0.4, 0.4, size=q.size - 3)  # near the paper's q(0): arms well away from singular
-    return q, 0.2 * rng.normal(size=robot.nv)
+    return q, v_scale * rng.normal(size=robot.nv)
 
 
 def spatial_state(robot, rng):
@@ -246,13 +246,14 @@ def test_mb2_exact_model_spatial_decouples_eq34_and_B7(uy_robot):
 
 def test_mb2_exact_model_planar_tracks_linear_outputs(pm_robot):
     """MB2 on the planar robot (whatever the attitude rows use, Eq. 35 or Eq. 37 about z):
-    the position and joint outputs obey Eq. (35)-(36); attitude rows, with small errors,
-    obey e'' + Kd e' + Kp e = 0 to O(e^3) (2 sin(e/2) = e - e^3/24)."""
+    the position and joint outputs obey Eq. (35)-(36); attitude rows, with small errors and
+    rates, obey e'' + Kd e' + Kp e = 0 -- Eq. (37)/(B7) about z differs from it by
+    e e'^2 / 4 + Kp e^3 / 12, below 1e-6 here (|e| < 0.01 rad, |e'| < 0.05 rad/s)."""
     rng = np.random.default_rng(31)
     robot = pm_robot
     sel = planar_selection(robot)
     for _ in range(3):
-        q, v = planar_state(robot, rng)
+        q, v = planar_state(robot, rng, v_scale=0.01)
         ref = random_reference(robot, sel, q, rng, scale=0.002)
         kp, kd = gains(len(sel.rows), rng)
         Q, _ = MB2Controller(robot, kp, kd)(0.0, q, v, sel, ref, 0.0)

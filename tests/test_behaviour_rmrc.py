@@ -115,3 +115,39 @@ def test_joint_motion_with_momentum_conserves_it(uy_robot):
     # the CM drifts at P0 / M (U&Y Eq. 2)
     r_cm = frame[["q_x_cm", "q_y_cm", "q_z_cm"]].to_numpy()
     np.testing.assert_allclose(r_cm[-1] - r_cm[0], P / uy_robot.total_mass * 1.0, atol=1e-9)
+
+
+def test_damped_least_squares_near_a_singularity(uy_robot):
+    """Below ``dls_threshold`` RMRC uses the damped least-squares inverse (the ramp of
+    RMRCSettings): theta_dot minimises |J* theta_dot - x_dot|^2 + lambda^2 |theta_dot|^2, i.e.
+    (J*^T J* + lambda^2 1) theta_dot = J*^T x_dot with lambda = damping (1 - w / threshold);
+    above the threshold the exact inverse is used."""
+    ee = uy_robot.end_effector_names[0]
+    q = uy_robot.home_configuration()
+    q[7:] = [0.3, -0.6, 0.15]  # elbow almost straight: small manipulability
+    J = uy_robot.generalized_jacobian(q, ee)[:3]
+    w = float(np.sqrt(np.linalg.det(J @ J.T)))
+    x_dot = np.array([0.05, -0.02, 0.03])
+    threshold, damping = 10.0 * w, 0.3
+    c = rmrc_joint_rates(uy_robot, q, ee, x_dot, np.zeros(3), 0.0, dls_threshold=threshold, damping=damping)
+    assert c.dls and c.manipulability == pytest.approx(w)
+    lam2 = (damping * (1 - w / threshold)) ** 2
+    np.testing.assert_allclose((J.T @ J + lam2 * np.eye(3)) @ c.theta_dot, J.T @ x_dot, atol=1e-12)
+    exact = rmrc_joint_rates(uy_robot, q, ee, x_dot, np.zeros(3), 0.0, dls_threshold=0.5 * w, damping=damping)
+    assert not exact.dls
+    np.testing.assert_allclose(J @ exact.theta_dot, x_dot, atol=1e-12)
+    assert np.linalg.norm(c.theta_dot) < np.linalg.norm(exact.theta_dot)  # damping limits the rates
+
+
+def test_base_rotation_column_is_the_angle_turned(uy_robot):
+    """``base_rotation``: the angle of the rotation from the initial base attitude,
+    2 acos |q0 . q| for unit quaternions."""
+    q0 = uy_robot.home_configuration()
+    motion = JointMotion((np.zeros(3), np.radians([60.0, -40.0, 50.0])), (1.0,))
+    frame, error = run_joint_motion(uy_robot, motion, q0, 1.0, 0.25)
+    assert error is None
+    names = uy_robot.coordinate_names[3:7]
+    quats = frame[[f"q_{n}" for n in names]].to_numpy()
+    angle = 2 * np.arccos(np.clip(np.abs(quats @ quats[0]), 0.0, 1.0))
+    assert angle[-1] > 0.02  # the base did turn
+    np.testing.assert_allclose(frame.base_rotation.to_numpy(), angle, atol=1e-7)

@@ -1,0 +1,80 @@
+"""What the scenarios report and command, checked against geometry: the error columns of
+a capture and of the attitude slew, and the slew's desired body rate (P&M Eq. 15)."""
+import numpy as np
+import pytest
+
+from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_quat, np_quat_to_matrix, np_rot_axis
+from freeflyer.scenarios.maneuver import build_scenario
+from run_config import compose_run
+
+
+@pytest.fixture(scope="module")
+def capture(pm_robot):
+    return build_scenario(pm_robot, compose_run([]))
+
+
+def _chord(radius, angle):
+    return 2 * radius * abs(np.sin(angle / 2))
+
+
+def test_capture_error_columns_are_the_geometric_deviations(capture, pm_robot):
+    """At t = 0, home posture: a joint turned by d moves the end point beyond it on a circle
+    about the joint, a chord 2 r sin(d / 2), r from the link geometry (Table II: arm links 1 m,
+    antenna 0.5 m). The column compares with the home posture at the same *system* CM, so the
+    spacecraft shifts by the arm's share of the mass (< 5 %); only that error is reported.
+    A spacecraft attitude off by d is reported as d."""
+    q0, v0 = capture.initial_state()
+    out = capture.sample(0.0, q0, v0, pm_robot)
+    for col in ("sc_att_err", "ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee", "ee_pos_err_antenna_tip"):
+        assert out[col] == pytest.approx(0.0, abs=1e-12), col
+    joint = {n: i for i, n in enumerate(pm_robot.joint_names)}
+    for name, ee, radius in (("arm1_joint2", "arm1_ee", 1.0), ("arm2_joint1", "arm2_ee", None),
+                             ("antenna_joint", "antenna_tip", 0.5)):
+        q = q0.copy()
+        q[3 + joint[name]] += 0.1
+        out = capture.sample(0.0, q, v0, pm_robot)
+        if radius is None:  # joint 1 of a two-link arm: the radius is the shoulder-to-end-effector distance
+            shoulder = pm_robot.body_poses(q0)["arm2_link1"][0]
+            radius = np.linalg.norm(pm_robot.end_effector_poses(q0)[ee][0] - shoulder)
+        assert out[f"ee_pos_err_{ee}"] == pytest.approx(_chord(radius, 0.1), rel=0.05), name
+        others = [c for c in out if c.startswith("ee_pos_err_") and c != f"ee_pos_err_{ee}"]
+        assert all(out[c] == pytest.approx(0.0, abs=1e-12) for c in others), name
+    q = q0.copy()
+    q[2] += 0.02
+    assert capture.sample(0.0, q, v0, pm_robot)["sc_att_err"] == pytest.approx(0.02, abs=1e-12)
+    p = capture.sample(2.0, q0, v0, pm_robot)
+    np.testing.assert_allclose([p["target_x"], p["target_y"]], capture.target_position(2.0), atol=0)
+
+
+@pytest.fixture(scope="module")
+def slew(uy_robot):
+    return build_scenario(uy_robot, compose_run(["scenario=pm_3d_singularity"]))
+
+
+def test_slew_desired_body_rate_is_the_rate_of_the_desired_attitude(slew):
+    """Eq. (15): omega_des = S0(delta) delta_dot is the body rate of T0(delta(t)),
+    [omega]^x = T0^T dT0/dt; its derivative is omega_dot_des. Checked by central differences
+    of the attitude itself, across the beta = 90 deg crossing."""
+    h = 1e-5
+    for t in (1.0, 3.0, 4.75, 6.5, 8.0):
+        d, dd, ddd, quat, omega, omega_dot = slew.desired_attitude(t)
+        R = lambda s: np_euler_to_matrix(slew.seg.evaluate(s)[0])
+        W = R(t).T @ (R(t + h) - R(t - h)) / (2 * h)
+        np.testing.assert_allclose(omega, [W[2, 1], W[0, 2], W[1, 0]], atol=1e-8)
+        np.testing.assert_allclose(np_quat_to_matrix(quat), R(t), atol=1e-12)
+        w_fd = (slew.desired_attitude(t + h)[4] - slew.desired_attitude(t - h)[4]) / (2 * h)
+        np.testing.assert_allclose(omega_dot, w_fd, atol=1e-5)
+    assert slew.seg.evaluate(slew.s.t_f / 2)[0][1] == pytest.approx(np.pi / 2, abs=1e-12)  # Fig. 2: at 4.75 s
+
+
+def test_slew_error_columns(slew, uy_robot):
+    q0, v0 = slew.initial_state()
+    out = slew.sample(0.0, q0, v0, uy_robot)
+    assert out["sc_att_err"] == pytest.approx(0.0, abs=1e-7)
+    q = q0.copy()
+    q[3:7] = np_matrix_to_quat(np_quat_to_matrix(q0[3:7]) @ np_rot_axis([0.3, -0.5, 0.8], 0.01))
+    assert slew.sample(0.0, q, v0, uy_robot)["sc_att_err"] == pytest.approx(0.01, abs=1e-9)
+    q = q0.copy()
+    q[-1] += 0.1  # last joint: the hand moves on a circle of the last link's length (2.5 m), less
+    ee = uy_robot.end_effector_names[0]  # the shift of the spacecraft at a fixed system CM (< 5 %)
+    assert slew.sample(0.0, q, v0, uy_robot)[f"ee_pos_err_{ee}"] == pytest.approx(_chord(2.5, 0.1), rel=0.05)
