@@ -78,3 +78,22 @@ def test_slew_error_columns(slew, uy_robot):
     q[-1] += 0.1  # last joint: the hand moves on a circle of the last link's length (2.5 m), less
     ee = uy_robot.end_effector_names[0]  # the shift of the spacecraft at a fixed system CM (< 5 %)
     assert slew.sample(0.0, q, v0, uy_robot)[f"ee_pos_err_{ee}"] == pytest.approx(_chord(2.5, 0.1), rel=0.05)
+
+
+@pytest.mark.parametrize("controller", ["mb1", "mb2"])
+def test_slew_holds_position_and_arm_while_turning(controller, uy_robot):
+    """Fig. 2 maneuver up to 4.5 s (before the beta = 90 deg crossing): besides the attitude,
+    the tracked positions hold -- the spacecraft CM where it started and the arm at its joint
+    angles -- although the turning base and arm are dynamically coupled (Eq. 9)."""
+    from freeflyer.scenarios.maneuver import run_maneuver
+
+    frame, info = run_maneuver(compose_run(["scenario=pm_3d_singularity", f"controller={controller}",
+                                            "sim.t_final=4.5"]))
+    assert info["status"] == "ok", info["message"]
+    q = frame[[f"q_{n}" for n in uy_robot.coordinate_names]].to_numpy(float)
+    p0 = uy_robot.body_poses(q[0])[uy_robot.body_names[0]][0]
+    drift = max(np.linalg.norm(uy_robot.body_poses(qk)[uy_robot.body_names[0]][0] - p0) for qk in q)
+    assert drift < 1e-5  # m; exact model, no saturation
+    np.testing.assert_allclose(q[:, 7:], np.tile(q[0, 7:], (len(q), 1)), atol=1e-5)
+    assert frame[f"ee_pos_err_{uy_robot.end_effector_names[0]}"].max() < 1e-4
+    assert np.degrees(frame.beta_des.iloc[-1]) > 85.0  # the attitude did move most of the way
