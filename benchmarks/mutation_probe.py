@@ -171,9 +171,9 @@ MUTANTS = [
 ]
 
 
-def _files_for(path: str, with_behaviour: bool, tests_dir: Path) -> list[str]:
-    files = list(UPPER)
-    if path.endswith("rotations.py"):
+def _files_for(path: str, with_behaviour: bool, tests_dir: Path, behaviour_only: bool = False) -> list[str]:
+    files = [] if behaviour_only else list(UPPER)
+    if path.endswith("rotations.py") and not behaviour_only:
         files += MODEL
     if with_behaviour:
         files = sorted(str(p.relative_to(tests_dir.parent)) for p in tests_dir.glob("test_behaviour_*.py")) + files
@@ -213,15 +213,50 @@ def _run_tests(clone: Path, files: list[str], timeout: float, env: dict) -> tupl
     return proc.returncode == 0, (lines[0] if lines else proc.stdout.strip().splitlines()[-1]), time.perf_counter() - t0
 
 
+def _load_results(path) -> list[dict]:
+    """Results of one probe run: its --out JSON, or the lines it printed (a run cut short)."""
+    text = Path(path).read_text()
+    if path.endswith(".json"):
+        return json.loads(text)["results"]
+    out = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[1] in ("caught", "missed", "timeout"):
+            out.append({"id": parts[0], "status": parts[1]})
+    return out
+
+
+def _union(paths) -> int:
+    """Combine probe results (e.g. the existing suite and the behaviour files, run separately)."""
+    runs = [_load_results(p) for p in paths]
+    status: dict[str, list[str]] = {}
+    for run in runs:
+        for r in run:
+            status.setdefault(r["id"], []).append(r["status"])
+    applied = {k: v for k, v in status.items() if "not-applicable" not in v}
+    caught = [k for k, v in applied.items() if "caught" in v or "timeout" in v]
+    missed = sorted(set(applied) - set(caught))
+    print(f"union of {len(paths)} runs: caught {len(caught)} / {len(applied)}; missed: {', '.join(missed) or 'none'}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--without-behaviour", action="store_true", help="leave tests/test_behaviour_*.py out")
+    ap.add_argument("--behaviour-only", action="store_true",
+                    help="run only tests/test_behaviour_*.py: with a --without-behaviour run of the same mutants, "
+                         "the whole suite catches a mutant iff either run does")
     ap.add_argument("--only", default="", help="comma-separated mutant ids")
     ap.add_argument("--workdir", default=None, help="keep the clone and venv here (reused)")
     ap.add_argument("--timeout", type=float, default=900.0, help="s per mutant")
     ap.add_argument("--out", default=None, help="write the results as JSON here")
+    ap.add_argument("--union", nargs="+", default=None, metavar="JSON",
+                    help="only combine earlier runs (--out JSON files or printed logs): a mutant is caught "
+                         "if any run caught it")
     ap.add_argument("--skip-baseline", action="store_true", help="do not check that the unmutated clone passes")
     args = ap.parse_args(argv)
+    if args.union:
+        return _union(args.union)
     workdir = Path(args.workdir) if args.workdir else Path(tempfile.mkdtemp(prefix="ff_mutation_"))
     workdir.mkdir(parents=True, exist_ok=True)
     clone = _prepare(workdir)
@@ -230,7 +265,7 @@ def main(argv=None) -> int:
     with_behaviour = not args.without_behaviour
     chosen = [m for m in MUTANTS if not args.only or m[0] in args.only.split(",")]
     if not args.skip_baseline:
-        files = sorted({f for m in chosen for f in _files_for(m[1], with_behaviour, clone / "tests")})
+        files = sorted({f for m in chosen for f in _files_for(m[1], with_behaviour, clone / "tests", args.behaviour_only)})
         ok, msg, dt = _run_tests(clone, files, args.timeout * 2, env)
         print(f"baseline (unmutated): {'pass' if ok else 'FAIL ' + msg} in {dt:.0f} s", flush=True)
         if not ok:
@@ -247,14 +282,16 @@ def main(argv=None) -> int:
         mutated = old.join(parts[:nth]) + new + old.join(parts[nth:])
         try:
             path.write_text(mutated)
-            passed, detail, dt = _run_tests(clone, _files_for(rel, with_behaviour, clone / "tests"), args.timeout, env)
+            passed, detail, dt = _run_tests(clone, _files_for(rel, with_behaviour, clone / "tests", args.behaviour_only),
+                                            args.timeout, env)
         finally:
             path.write_text(original)
-        status = "missed" if passed else "caught"
+        # a mutant that hangs the suite is noticed too, but is listed apart
+        status = "missed" if passed else ("timeout" if detail == "timeout" else "caught")
         results.append({"id": mid, "file": rel, "status": status, "detail": detail, "seconds": round(dt, 1)})
         print(f"{mid:40s} {status:7s} {dt:6.1f} s  {detail[:110]}", flush=True)
     applied = [r for r in results if r["status"] != "not-applicable"]
-    caught = sum(r["status"] == "caught" for r in applied)
+    caught = sum(r["status"] in ("caught", "timeout") for r in applied)
     print(f"caught {caught} / {len(applied)} mutants "
           f"({'without' if args.without_behaviour else 'with'} tests/test_behaviour_*.py)")
     if args.out:
