@@ -68,6 +68,10 @@ def measured_task_rows(robot, q):
     for name in robot.end_effector_names:
         y += list(ee[name][0])
         ang += [False] * 3
+    for name in robot.end_effector_names:  # pointing of the tip frame's x axis: azimuth, elevation
+        b = ee[name][1][:, 0]
+        y += [np.arctan2(b[1], b[0]), np.arctan2(b[2], np.hypot(b[0], b[1]))]
+        ang += [True, True]
     return np.array(y), np.array(ang)
 
 
@@ -101,9 +105,12 @@ def planar_selection(robot):
 
 def spatial_selection(robot):
     """Spacecraft position, Euler angles and the hand position (9 outputs, Eq. 20)."""
-    n = len(robot.task_rows_euler(robot.configuration_to_euler(robot.home_configuration())))
-    angular = tuple(i in robot.task_row_index["spacecraft_attitude"] for i in range(n))
-    return OutputSelection(tuple(("task", i) for i in range(n)), angular, tuple(str(i) for i in range(n)))
+    idx = robot.task_row_index
+    rows = idx["spacecraft_position"] + idx["spacecraft_attitude"]
+    rows += [i for name in robot.end_effector_names for i in idx[f"{name}_position"]]
+    assert len(rows) == robot.nv  # a square output set: one arm of 3 joints
+    angular = tuple(i in idx["spacecraft_attitude"] for i in rows)
+    return OutputSelection(tuple(("task", i) for i in rows), angular, tuple(str(i) for i in rows))
 
 
 def planar_state(robot, rng, v_scale=0.2):

@@ -47,8 +47,16 @@ def test_capture_error_columns_are_the_geometric_deviations(capture, pm_robot):
 
 
 @pytest.fixture(scope="module")
-def slew(uy_robot):
-    return build_scenario(uy_robot, compose_run(["scenario=pm_3d_singularity"]))
+def slew_robot():
+    """The Fig. 2 maneuver's robot (conf/scenario/pm_3d_singularity.yaml): pm_spatial_2arm."""
+    from freeflyer import load_robot
+
+    return load_robot("pm_spatial_2arm")
+
+
+@pytest.fixture(scope="module")
+def slew(slew_robot):
+    return build_scenario(slew_robot, compose_run(["scenario=pm_3d_singularity"]))
 
 
 def test_slew_desired_body_rate_is_the_rate_of_the_desired_attitude(slew):
@@ -67,21 +75,26 @@ def test_slew_desired_body_rate_is_the_rate_of_the_desired_attitude(slew):
     assert slew.seg.evaluate(slew.s.t_f / 2)[0][1] == pytest.approx(np.pi / 2, abs=1e-12)  # Fig. 2: at 4.75 s
 
 
-def test_slew_error_columns(slew, uy_robot):
+def test_slew_error_columns(slew, slew_robot):
+    r = slew_robot
     q0, v0 = slew.initial_state()
-    out = slew.sample(0.0, q0, v0, uy_robot)
+    out = slew.sample(0.0, q0, v0, r)
     assert out["sc_att_err"] == pytest.approx(0.0, abs=1e-7)
     q = q0.copy()
     q[3:7] = np_matrix_to_quat(np_quat_to_matrix(q0[3:7]) @ np_rot_axis([0.3, -0.5, 0.8], 0.01))
-    assert slew.sample(0.0, q, v0, uy_robot)["sc_att_err"] == pytest.approx(0.01, abs=1e-9)
+    assert slew.sample(0.0, q, v0, r)["sc_att_err"] == pytest.approx(0.01, abs=1e-9)
     q = q0.copy()
-    q[-1] += 0.1  # last joint: the hand moves on a circle of the last link's length (2.5 m), less
-    ee = uy_robot.end_effector_names[0]  # the shift of the spacecraft at a fixed system CM (< 5 %)
-    assert slew.sample(0.0, q, v0, uy_robot)[f"ee_pos_err_{ee}"] == pytest.approx(_chord(2.5, 0.1), rel=0.05)
+    j = r.coordinate_names.index("arm1_joint3")
+    q[j] += 0.1  # arm 1's last joint: its tip moves by the chord of its circle about that joint,
+    ee = "arm1_ee"  # less the shift of the spacecraft at a fixed system CM (< 5 %)
+    moved = np.linalg.norm(r.end_effector_poses(q)[ee][0] - r.end_effector_poses(q0)[ee][0])
+    assert moved > 0.01
+    assert slew.sample(0.0, q, v0, r)[f"ee_pos_err_{ee}"] == pytest.approx(moved, rel=0.05)
+    assert slew.sample(0.0, q, v0, r)["ee_pos_err_arm2_ee"] < 0.05 * moved  # the other arm did not move
 
 
 @pytest.mark.parametrize("controller", ["mb1", "mb2"])
-def test_slew_holds_position_and_arm_while_turning(controller, uy_robot):
+def test_slew_holds_position_and_arm_while_turning(controller, slew_robot):
     """Fig. 2 maneuver up to 4.5 s (before the beta = 90 deg crossing): besides the attitude,
     the tracked positions hold -- the spacecraft CM where it started and the arm at its joint
     angles -- although the turning base and arm are dynamically coupled (Eq. 9)."""
@@ -90,10 +103,18 @@ def test_slew_holds_position_and_arm_while_turning(controller, uy_robot):
     frame, info = run_maneuver(compose_run(["scenario=pm_3d_singularity", f"controller={controller}",
                                             "sim.t_final=4.5"]))
     assert info["status"] == "ok", info["message"]
-    q = frame[[f"q_{n}" for n in uy_robot.coordinate_names]].to_numpy(float)
-    p0 = uy_robot.body_poses(q[0])[uy_robot.body_names[0]][0]
-    drift = max(np.linalg.norm(uy_robot.body_poses(qk)[uy_robot.body_names[0]][0] - p0) for qk in q)
+    r = slew_robot
+    q = frame[[f"q_{n}" for n in r.coordinate_names]].to_numpy(float)
+    p0 = r.body_poses(q[0])[r.body_names[0]][0]
+    drift = max(np.linalg.norm(r.body_poses(qk)[r.body_names[0]][0] - p0) for qk in q)
     assert drift < 1e-5  # m; exact model, no saturation
-    np.testing.assert_allclose(q[:, 7:], np.tile(q[0, 7:], (len(q), 1)), atol=1e-5)
-    assert frame[f"ee_pos_err_{uy_robot.end_effector_names[0]}"].max() < 1e-4
+    # the hands follow their home positions round with the body: fixed in the body frame, so
+    # (spacecraft held in place) the arm joints hold; the antenna turns against the slew
+    arms = [7 + j for a in ("arm1", "arm2") for j in r.appendage_joint_indices(a)]
+    # 1e-4 rad: the task-space tracking bound below (1e-4 m) over links of about 1 m
+    np.testing.assert_allclose(q[:, arms], np.tile(q[0, arms], (len(q), 1)), atol=1e-4)
+    antenna = [7 + j for j in r.appendage_joint_indices("antenna")]
+    assert np.ptp(q[:, antenna], axis=0).max() > 0.05
+    for ee in ("arm1_ee", "arm2_ee"):
+        assert frame[f"ee_pos_err_{ee}"].max() < 1e-4
     assert np.degrees(frame.beta_des.iloc[-1]) > 85.0  # the attitude did move most of the way
