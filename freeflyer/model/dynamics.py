@@ -38,7 +38,7 @@ import casadi as ca
 import numpy as np
 
 from freeflyer.model.description import RobotDescription
-from freeflyer.model.kinematics import body_kinematics
+from freeflyer.model.kinematics import RelativeVelocities, body_kinematics
 from freeflyer.model.rotations import euler_rate_matrix, euler_to_matrix, euler_to_quat, quat_rate, quat_to_matrix, rot_z
 
 __all__ = ["Layout", "derive_functions", "LagrangianCore", "cholesky_solve", "mass_parameters", "PARAMS_PER_BODY"]
@@ -130,7 +130,7 @@ class _Symbols:
         self.inertias = [_inertia_from(self.params[P * b:P * (b + 1)]) for b in range(n_bodies)]
 
 
-class LagrangianCore:
+class LagrangianCore(RelativeVelocities):
     """The papers' formulation in terms of (T0, theta, r_cm_dot_I, omega0_B, theta_dot):
     barycentric vectors (P&M Eq. 3-4), T1 (Eq. 8c), H as its Hessian (Eq. 9), C
     quasi-Lagrangian (Eq. 10).  The reference the recursive fast path is tested against;
@@ -152,17 +152,6 @@ class LagrangianCore:
     def relative_accelerations(self, u, rhs_w):  # noqa: ARG002 -- u is the recursive core's input
         """w_dot = H_r^-1 (Q - C)_w, P&M Eq. (10), by an unrolled Cholesky solve."""
         return cholesky_solve(self.H_r, rhs_w)
-
-    # P&M Eq. (5)-(7): CM velocities relative to the system CM and body rates,
-    # in spacecraft-frame components.
-    def _point_velocity(self, r_B):
-        return ca.cross(self.omega3, r_B) + ca.jacobian(r_B, self.theta) @ self.theta_dot
-
-    def _body_rate(self, body):
-        rate = self.omega3
-        for j in self.kin.chain[body]:
-            rate = rate + self.kin.z_axes[j] * self.theta_dot[j]
-        return rate
 
     def _build_body_velocities(self):
         self.v_C = [self._point_velocity(r) for r in self.kin.r_C]

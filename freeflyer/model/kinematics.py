@@ -20,6 +20,7 @@ __all__ = [
     "barycentric_vectors",
     "BodyKinematics",
     "body_kinematics",
+    "RelativeVelocities",
 ]
 
 
@@ -192,3 +193,20 @@ def body_kinematics(desc: RobotDescription, theta: ca.SX, masses=None) -> BodyKi
         ee_body.append(body - 1)
     return BodyKinematics(R_0b=R_0b, r_C=r_C, r_frame=r_frame, z_axes=z_axes, chain=chain,
                           r_ee=r_ee, ee_body=ee_body)
+
+
+class RelativeVelocities:
+    """P&M Eq. (5)-(7): velocities relative to the system CM, spacecraft-frame components, shared
+    by both model cores (the papers' Lagrangian one and the recursive one). Needs ``omega3``
+    (3,), ``theta`` / ``theta_dot`` (K,) symbols and ``kin`` (:class:`BodyKinematics`)."""
+
+    def _point_velocity(self, r_B):
+        """Velocity of a point r_B(theta) (spacecraft frame) relative to the system CM."""
+        return ca.cross(self.omega3, r_B) + ca.jacobian(r_B, self.theta) @ self.theta_dot
+
+    def _body_rate(self, body):
+        """Angular velocity of ``body``: the spacecraft rate plus the joint rates of its chain."""
+        rate = self.omega3
+        for j in self.kin.chain[body]:
+            rate = rate + self.kin.z_axes[j] * self.theta_dot[j]
+        return rate

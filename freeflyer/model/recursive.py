@@ -26,7 +26,7 @@ import casadi as ca
 import numpy as np
 
 from freeflyer.model.description import RobotDescription
-from freeflyer.model.kinematics import BodyKinematics
+from freeflyer.model.kinematics import BodyKinematics, RelativeVelocities
 from freeflyer.model.rotations import rot_axis, rot_x, rot_y, rot_z
 
 __all__ = ["tree_kinematics", "RecursiveCore", "ldl_solve"]
@@ -163,7 +163,7 @@ def _cross_force(v, f):
     return ca.vertcat(ca.cross(w, f[:3]) + ca.cross(vl, f[3:]), ca.cross(w, f[3:]))
 
 
-class RecursiveCore:
+class RecursiveCore(RelativeVelocities):
     """The model in terms of (theta, omega0_B, theta_dot) by tree recursions.
 
     Offers what :func:`freeflyer.model.dynamics._derive` asks of a core (the same
@@ -205,16 +205,6 @@ class RecursiveCore:
         """Angular momentum about the system CM, spacecraft frame (U&Y Eq. 3): with zero
         linear momentum it is the same about every point, here the spacecraft CM."""
         return sum((hb[:3] for hb in self.h), ca.SX.zeros(3))
-
-    def _point_velocity(self, r_B):
-        """Velocity relative to the system CM of a point r_B(theta) (spacecraft frame), P&M Eq. (5)-(7)."""
-        return ca.cross(self.omega3, r_B) + ca.jacobian(r_B, self.theta) @ self.theta_dot
-
-    def _body_rate(self, body):
-        rate = self.omega3
-        for j in self.kin.chain[body]:
-            rate = rate + self.kin.z_axes[j] * self.theta_dot[j]
-        return rate
 
     # ---------------------------------------------------------------- H (CRBA)
     def _base_rows(self):
