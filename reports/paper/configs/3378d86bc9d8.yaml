@@ -1,0 +1,265 @@
+robot:
+  name: pm_planar_3arm
+  planar: true
+  spacecraft:
+    name: spacecraft
+    mass: 50.0
+    inertia: 10.0
+    max_force:
+    - 20.0
+    - 20.0
+    max_torque: 10.0
+  appendages:
+  - name: arm1
+    r0:
+    - 0.48514786313799824
+    - -0.12096094779983387
+    - 0.0
+    mount_rpy_deg:
+    - 0.0
+    - 0.0
+    - 0.0
+    end_effector: arm1_ee
+    links:
+    - name: arm1_link1
+      joint: arm1_joint1
+      mass: 4.0
+      inertia: 0.5
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      max_torque: 7.0
+      home_deg: 45.0
+    - name: arm1_link2
+      joint: arm1_joint2
+      mass: 3.0
+      inertia: 0.25
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      max_torque: 5.0
+      home_deg: 90.0
+  - name: arm2
+    r0:
+    - -0.48514786313799824
+    - -0.12096094779983375
+    - 0.0
+    mount_rpy_deg:
+    - 0.0
+    - 0.0
+    - 0.0
+    end_effector: arm2_ee
+    links:
+    - name: arm2_link1
+      joint: arm2_joint1
+      mass: 4.0
+      inertia: 0.5
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      max_torque: 7.0
+      home_deg: 135.0
+    - name: arm2_link2
+      joint: arm2_joint2
+      mass: 3.0
+      inertia: 0.25
+      l:
+      - -0.5
+      - 0.0
+      - 0.0
+      r:
+      - 0.5
+      - 0.0
+      - 0.0
+      max_torque: 5.0
+      home_deg: -90.0
+  - name: antenna
+    r0:
+    - -0.08682408883346515
+    - -0.492403876506104
+    - 0.0
+    mount_rpy_deg:
+    - 0.0
+    - 0.0
+    - 0.0
+    end_effector: antenna_tip
+    links:
+    - name: antenna_link
+      joint: antenna_joint
+      mass: 5.0
+      inertia: 2.0
+      l:
+      - -0.25
+      - 0.0
+      - 0.0
+      r:
+      - 0.25
+      - 0.0
+      - 0.0
+      max_torque: 7.0
+      home_deg: 30.0
+  home:
+    cm_position:
+    - 0.0
+    - 0.0
+    attitude_deg: -30.0
+controller:
+  name: mb1
+  kp:
+  - 70.0
+  - 70.0
+  - 100.0
+  - 100.0
+  - 100.0
+  - 100.0
+  - 100.0
+  - 70.0
+  kd:
+  - 15.0
+  - 15.0
+  - 15.0
+  - 15.0
+  - 15.0
+  - 15.0
+  - 15.0
+  - 15.0
+  ki: null
+  gains_by_scenario:
+    pm_3d_singularity:
+      kp:
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      kd:
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      - 4.0
+      ki: null
+    pm_spatial_capture:
+      kp:
+      - 70.0
+      - 70.0
+      - 70.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 100.0
+      - 70.0
+      - 70.0
+      kd:
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      - 15.0
+      ki: null
+  attitude_mode: free
+  dls_threshold: 0.05
+  min_manipulability: 1.0e-06
+  damping: 0.05
+planner:
+  a1:
+  - 0.2
+  - 0.2
+  decel_ratio: 0.2
+  a1_rot: 0.05
+  decel_ratio_rot: 0.5
+  rot_time_fraction: 0.7
+  grasp_misalignment_deg: 0.0
+  standoff: 1.0
+  grasp_half_width: 0.1
+  reach_margin: 0.95
+  replan_tolerance: 0.02
+uncertainty:
+  level: 0.0
+  seed: 0
+  bodies: all
+scenario:
+  name: pm_capture
+  kind: capture
+  robot: pm_planar_3arm
+  duration: 20.0
+  t_f: 15.0
+  x_obj0:
+  - 3.0
+  - 4.0
+  v_obj0:
+  - 0.05
+  - 0.1
+  v0:
+  - 0.01
+  - 0.01
+  omega0: 0.001
+  target_dv_time: null
+  target_dv: null
+  waypoints_deg: null
+  segment_durations: null
+  initial_joints_deg: null
+  target_offset: null
+  delta0_deg: null
+  deltaf_deg: null
+  arms: null
+  pointing: null
+  target_omega: null
+sim:
+  t_final: null
+  control_rate: 100.0
+  output_rate: 20.0
+  rtol: 1.0e-10
+  plant: native
+  fmu: null
+objective:
+  metric: peak_ee_err
+retry_failed: false
+hparams: {}
