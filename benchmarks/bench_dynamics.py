@@ -33,30 +33,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 import freeflyer  # noqa: E402
 from pinocchio_reference import PinocchioReference, wrap_angle  # noqa: E402
 
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from timing import best_per_call, joint_torques, paired_per_call  # noqa: E402
+
 ROBOTS = ["pm_planar_3arm", "uy_3dof"]
 T_SIM = 15.0
-
-
-def best_per_call(fn, reps: int, batches: int) -> float:
-    """Best-of-``batches`` mean time of one call in seconds (``reps`` calls per batch)."""
-    fn()
-    best = np.inf
-    for _ in range(batches):
-        t0 = time.perf_counter()
-        for _ in range(reps):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / reps)
-    return best
-
-
-def paired_per_call(fn_a, fn_b, reps: int, batches: int) -> tuple[float, float]:
-    """Best per-call times of two functions timed in alternating batches (load from other
-    processes on a shared machine then hits both alike)."""
-    best_a = best_b = np.inf
-    for _ in range(3 * batches):
-        best_a = min(best_a, best_per_call(fn_a, reps, 1))
-        best_b = min(best_b, best_per_call(fn_b, reps, 1))
-    return best_a, best_b
 
 
 def best_run(fn, runs: int):
@@ -67,19 +48,6 @@ def best_run(fn, runs: int):
         out = fn()
         best = min(best, time.perf_counter() - t0)
     return best, out
-
-
-def joint_torques(robot, amplitude=0.3):
-    """u(t): zero thrusters, sinusoids on the joints at 30 % of their limits."""
-    n_base = 3 if robot.planar else 6
-    k = np.arange(robot.layout.n_joints)
-    amp = np.zeros(robot.nu)
-    amp[n_base:] = amplitude * robot.actuator_limits[n_base:]
-    omega = np.zeros(robot.nu)
-    omega[n_base:] = 0.7 + 0.45 * k
-    phase = np.zeros(robot.nu)
-    phase[n_base:] = 0.9 * k
-    return lambda t: amp * np.sin(omega * t + phase)
 
 
 def _raw_note(robot, fn_name, args, reps, batches) -> str:
@@ -112,17 +80,17 @@ def bench_robot(name: str, reps: int, batches: int, runs: int) -> list[tuple]:
 
     rows = []
     t_ours, t_pin = paired_per_call(lambda: robot.forward_dynamics(q, v, u),
-                                    lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps, batches)
+                                    lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps, 3 * batches)
     rows.append((name, "forward dynamics / aba", t_ours, t_pin, _raw_note(robot, "forward_dynamics", (q, v, u), reps, batches)))
     n = 1000
     Q = np.array([robot.random_state(rng)[0] for _ in range(n)])
     V, U = rng.normal(size=(n, robot.nv)), rng.uniform(-1, 1, (n, robot.nu)) * robot.actuator_limits
     t_batch = best_per_call(lambda: robot.forward_dynamics_batch(Q, V, U), max(reps // n, 1), 3 * batches)
     rows.append((name, "forward_dynamics_batch (1000) / aba", t_batch / n, t_pin, "per state"))
-    t_ours, t_pin = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps, batches)
+    t_ours, t_pin = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps, 3 * batches)
     rows.append((name, "mass matrix / crba", t_ours, t_pin, _raw_note(robot, "mass_matrix", (q,), reps, batches)))
     t_ours, t_pin = paired_per_call(lambda: robot.state_derivative(x, u), lambda: ref.state_derivative_pin(x_pin, u),
-                                    reps, batches)
+                                    reps, 3 * batches)
     rows.append((name, "state derivative (RHS)", t_ours, t_pin, ""))
 
     # 15 s free-floating simulation, same integrator and settings on both sides.

@@ -41,6 +41,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from scaling_family import family_robot  # noqa: E402
+from timing import best_per_call, joint_torques, paired_per_call  # noqa: E402
 
 T_SIM = 10.0
 
@@ -65,44 +66,12 @@ def child_load(yaml_path: Path, cache: Path) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def best_per_call(fn, reps: int, batches: int = 5) -> float:
-    fn()
-    best = np.inf
-    for _ in range(batches):
-        t0 = time.perf_counter()
-        for _ in range(reps):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / reps)
-    return best
-
-
-def paired_per_call(fn_a, fn_b, reps: int, batches: int = 21) -> tuple[float, float]:
-    """Best per-call times of two functions timed in alternating batches, so that load from
-    other processes on a shared machine hits both alike."""
-    best_a = best_b = np.inf
-    for _ in range(batches):
-        best_a = min(best_a, best_per_call(fn_a, reps, 1))
-        best_b = min(best_b, best_per_call(fn_b, reps, 1))
-    return best_a, best_b
-
-
 def write_yaml(A: int, L: int, folder: Path) -> Path:
     import yaml
 
     path = folder / f"servicer_{A}x{L}.yaml"
     path.write_text(yaml.safe_dump(family_robot(A, L), sort_keys=False))
     return path
-
-
-def joint_torques(robot, amplitude=0.3):
-    k = np.arange(robot.layout.n_joints)
-    amp = np.zeros(robot.nu)
-    amp[6:] = amplitude * robot.actuator_limits[6:]
-    w = np.zeros(robot.nu)
-    w[6:] = 0.7 + 0.45 * k
-    ph = np.zeros(robot.nu)
-    ph[6:] = 0.9 * k
-    return lambda t: amp * np.sin(w * t + ph)
 
 
 def per_call(robot, reps: int) -> dict:
@@ -120,13 +89,13 @@ def per_call(robot, reps: int) -> dict:
     scale = np.abs(ref.forward_dynamics(q, v, u)).max()
     out = {"fd_err_rel": err / scale}
     out["fd"], out["aba"] = paired_per_call(lambda: robot.forward_dynamics(q, v, u),
-                                            lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps)
-    out["H"], out["crba"] = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps)
+                                            lambda: pin.aba(model, data, q_pin, v_pin, tau, fext), reps, 21)
+    out["H"], out["crba"] = paired_per_call(lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q_pin), reps, 21)
     n = 1000
     Q = np.array([robot.random_state(rng)[0] for _ in range(n)])
     V = rng.normal(size=(n, robot.nv))
     U = rng.uniform(-1, 1, (n, robot.nu)) * robot.actuator_limits
-    out["fd_batch"] = best_per_call(lambda: robot.forward_dynamics_batch(Q, V, U), 3) / n
+    out["fd_batch"] = best_per_call(lambda: robot.forward_dynamics_batch(Q, V, U), 3, 5) / n
     return out
 
 
