@@ -169,6 +169,13 @@ class _Reader:
             return default
         return data[key]
 
+    def items(self, data, key, path) -> Sequence:
+        """The non-empty list at ``key`` (appendages, links)."""
+        value = self.get(data, key, path)
+        if not isinstance(value, Sequence) or isinstance(value, (str, bytes)) or len(value) == 0:
+            self.fail(_join(path, key), "must be a non-empty list")
+        return value
+
     def text(self, data, key, path, default=...) -> str:
         value = self.get(data, key, path, default)
         if not isinstance(value, str) or not value.strip():
@@ -289,9 +296,7 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
     spacecraft = Spacecraft(rd.text(scd, "name", "spacecraft", default="spacecraft"), sc_mass,
                             sc_inertia, max_force, max_torque)
 
-    apps_raw = rd.get(data, "appendages", "")
-    if not isinstance(apps_raw, Sequence) or isinstance(apps_raw, (str, bytes)) or len(apps_raw) == 0:
-        rd.fail("appendages", "must be a non-empty list")
+    apps_raw = rd.items(data, "appendages", "")
     names: set[str] = {spacecraft.name}
     joint_names: set[str] = set()
     appendages = []
@@ -303,9 +308,7 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
         mount_rpy = np.deg2rad(rd.vector(app, "mount_rpy_deg", apath, default=[0.0, 0.0, 0.0]))
         if planar and (abs(r0[2]) > 0 or abs(mount_rpy[0]) > 0 or abs(mount_rpy[1]) > 0):
             rd.fail(f"{apath}.r0", "planar robot: mount must lie in the x-y plane with yaw only")
-        links_raw = rd.get(app, "links", apath)
-        if not isinstance(links_raw, Sequence) or isinstance(links_raw, (str, bytes)) or len(links_raw) == 0:
-            rd.fail(f"{apath}.links", "must be a non-empty list")
+        links_raw = rd.items(app, "links", apath)
         links = []
         for i, ld in enumerate(links_raw):
             lpath = f"{apath}.links[{i}]"
