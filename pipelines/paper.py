@@ -2,8 +2,6 @@
 Table I, the J* limit and the dynamics self-check, then the report, into ``reports/paper/``."""
 from __future__ import annotations
 
-import json
-import math
 import os
 import sys
 import time

@@ -185,15 +185,6 @@ def monte_carlo_table(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def table1_costs(extras, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(N, TJ us, MB1 us) of ``table1.json``, sorted by N; NotInDataset (naming ``what``) without it."""
-    data = (extras or {}).get("table1")
-    if not data:
-        raise NotInDataset(f"{what}table1.json is not in this dataset")
-    rows = sorted(data["rows"], key=lambda r: r["N"])
-    return tuple(np.array([r[k] for r in rows], float) for k in ("N", "tj_us", "mb1_us"))
-
-
 def _check_extra(key: str, data):
     """Raise ValueError naming the field when an extra file does not have its documented shape."""
     if key == "table1":
