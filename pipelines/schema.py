@@ -10,23 +10,39 @@ from omegaconf import MISSING
 
 @dataclass
 class GainsConf:
-    kp: list[float] = MISSING
-    kd: list[float] = MISSING
-    ki: Optional[list[float]] = None
+    """Gains per output group (freeflyer.control.common.GAIN_GROUPS), expanded to the rows a
+    scenario has on the robot; or ``rows``, one per output row (then the groups are not used)."""
+    spacecraft_position: Optional[float] = None
+    spacecraft_attitude: Optional[float] = None
+    arms: Optional[float] = None          # a capturing / tracked arm: its hand's position, or its braked joints
+    pointing: Optional[float] = None      # an antenna's held attitude (planar) / azimuth and elevation (spatial)
+    braked: Optional[float] = None        # any other appendage, held at home in joint space
+    rows: Optional[list[float]] = None
+
+
+@dataclass
+class ScenarioGainsConf:
+    kp: GainsConf = field(default_factory=GainsConf)
+    kd: GainsConf = field(default_factory=GainsConf)
+    ki: GainsConf = field(default_factory=GainsConf)
 
 
 @dataclass
 class ControllerConf:
-    name: str = MISSING
-    kp: list[float] = MISSING
-    kd: list[float] = MISSING
-    ki: Optional[list[float]] = None
-    gains_by_scenario: dict[str, GainsConf] = field(default_factory=dict)
+    # The controller class (freeflyer.control.protocol): the built-ins' and yours alike.
+    _target_: str = MISSING
+    name: str = MISSING                   # the run's controller label (record path, run table)
+    kp: GainsConf = field(default_factory=GainsConf)
+    kd: GainsConf = field(default_factory=GainsConf)
+    ki: GainsConf = field(default_factory=GainsConf)   # all null: no integral action (the paper's PD)
+    gains_by_scenario: dict[str, ScenarioGainsConf] = field(default_factory=dict)
     # rmrc only (U&Y)
     attitude_mode: str = "free"
     dls_threshold: float = 0.05
     min_manipulability: float = 1e-6
     damping: float = 0.05
+    # A controller of your own: its own parameters, checked by its from_config (the built-ins take none).
+    params: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -52,31 +68,33 @@ class UncertaintyConf:
 
 @dataclass
 class ScenarioConf:
+    # The scenario kind (freeflyer.scenarios.kind.ScenarioKind): the built-ins' and yours alike.
+    _target_: str = MISSING
     name: str = MISSING
-    kind: str = MISSING          # capture | slew | joint_motion | line
-    robot: str = MISSING
     duration: float = MISSING    # s simulated (sim.t_final overrides when set)
     t_f: float = MISSING
-    # kind = capture (P&M §IV)
+    # capture (P&M §IV), planar and spatial
     x_obj0: Optional[list[float]] = None
     v_obj0: Optional[list[float]] = None
     v0: Optional[list[float]] = None
     omega0: float = 0.0
     target_dv_time: Optional[float] = None   # s: the target's velocity changes by target_dv (replanning test)
-    target_dv: Optional[list[float]] = None  # m/s, inertial, applied at target_dv_time (2 planar, 3 spatial)
-    # kind = joint_motion (U&Y A1, A2)
+    target_dv: Optional[list[float]] = None  # m/s, inertial, applied at target_dv_time (planar)
+    target_omega: Optional[list[float]] = None  # rad/s, the target's tumbling rate (inertial; spatial)
+    # capture and slew: appendage roles; null = from the robot's structure (freeflyer.scenarios.kinds)
+    arms: Optional[list[str]] = None         # capture: the two capturing arms (+x grasp first); slew: EEs tracked
+    pointing: Optional[list[str]] = None     # antennas whose attitude / boresight is held inertially
+    # joint_motion (U&Y A1, A2)
     waypoints_deg: Optional[list[list[float]]] = None
     segment_durations: Optional[list[float]] = None
-    # kind = line (U&Y B, C1, C2)
-    initial_joints_deg: Optional[list[float]] = None
+    # line (U&Y B, C1, C2)
+    initial_joints_deg: Optional[list[float]] = None   # null: the robot's home joints
     target_offset: Optional[list[float]] = None
-    # kind = slew (P&M Fig. 2)
+    # slew (P&M Fig. 2)
     delta0_deg: Optional[list[float]] = None
     deltaf_deg: Optional[list[float]] = None
-    arms: Optional[list[str]] = None         # slew: appendages whose end effectors are tracked in task space
-    pointing: Optional[list[str]] = None     # slew: appendages whose boresight is held inertially
-    # kind = capture, spatial (pm_spatial_capture)
-    target_omega: Optional[list[float]] = None  # rad/s, the target's tumbling rate (inertial)
+    # A scenario kind of your own: its own settings, checked by its validate (the built-ins take none).
+    params: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass

@@ -1,19 +1,19 @@
-# MB1, P&M Eq. (24)-(26). Gains of §IV.2, in the order of Eq. (39):
-# x0, y0, theta0, x_E1, y_E1, x_E2, y_E2, delta3 (joint-space brake rows reuse the arm's gains).
+# MB1, P&M Eq. (24)-(26).
+_target_: freeflyer.control.mb1.MB1Controller
 name: mb1
-kp: [70, 70, 100, 100, 100, 100, 100, 70]
-kd: [15, 15, 15, 15, 15, 15, 15, 15]
-ki: null          # optional integral gains (the paper uses PD)
+# Gains of §IV.2 per output group (freeflyer.control.common.GAIN_GROUPS), expanded to the rows the
+# scenario has on the robot. On pm_planar_3arm, in the order of Eq. (39) (x0, y0, theta0, x_E1, y_E1,
+# x_E2, y_E2, delta3): kp = [70, 70, 100, 100, 100, 100, 100, 70], kd = 15 throughout, as §IV.2; the
+# joint-space brake rows of an arm reuse the arm's gains. On pm_spatial_2arm (pm_spatial_capture:
+# x0 y0 z0, alpha beta gamma, arm1, arm2, antenna azimuth, elevation) the same groups give §IV.2's
+# gains per axis. braked (an appendage held at home that is neither arm nor antenna; none on the
+# papers' robots): the arms' gains, our choice.
+kp: {spacecraft_position: 70, spacecraft_attitude: 100, arms: 100, pointing: 70, braked: 100}
+kd: {spacecraft_position: 15, spacecraft_attitude: 15, arms: 15, pointing: 15, braked: 15}
+ki: {}            # optional integral gains, same groups (the paper uses PD)
 gains_by_scenario:
-  # pm_3d_singularity (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz, arm2 xyz,
-  # antenna azimuth, elevation); the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the
-  # spacecraft and the arms at 2 s settling with critical damping (kp = 4, kd = 4), as the pointing.
+  # pm_3d_singularity: the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the spacecraft,
+  # the arms and the pointing at 2 s settling with critical damping (kp = 4, kd = 4).
   pm_3d_singularity:
-    kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-    kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-  # pm_spatial_capture (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz | joints,
-  # arm2 xyz | joints, antenna azimuth, elevation): §IV.2's gains extended per axis -- position 70,
-  # attitude and arms 100, antenna 70 (as delta^(3)); kd 15 throughout.
-  pm_spatial_capture:
-    kp: [70, 70, 70, 100, 100, 100, 100, 100, 100, 100, 100, 100, 70, 70]
-    kd: [15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15]
+    kp: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}
+    kd: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}

@@ -1,19 +1,13 @@
 # MB2, P&M Eq. (33)-(37). The paper gives no MB2 gains; it reports MB1 and MB2 "almost identical"
 # on the planar robot, so MB1's gains are used (spacecraft attitude rows feed Kp, Kv of Eq. 37).
+_target_: freeflyer.control.mb2.MB2Controller
 name: mb2
-kp: [70, 70, 100, 100, 100, 100, 100, 70]
-kd: [15, 15, 15, 15, 15, 15, 15, 15]
-ki: null
+# per output group as conf/controller/mb1.yaml (which lists the rows they give on the papers' robots)
+kp: {spacecraft_position: 70, spacecraft_attitude: 100, arms: 100, pointing: 70, braked: 100}
+kd: {spacecraft_position: 15, spacecraft_attitude: 15, arms: 15, pointing: 15, braked: 15}
+ki: {}
 gains_by_scenario:
-  # pm_3d_singularity (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz, arm2 xyz,
-  # antenna azimuth, elevation); the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the
-  # spacecraft and the arms at 2 s settling with critical damping (kp = 4, kd = 4), as the pointing.
+  # pm_3d_singularity: as MB1's (kp = kd = 4, 2 s settling with critical damping).
   pm_3d_singularity:
-    kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-    kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-  # pm_spatial_capture (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz | joints,
-  # arm2 xyz | joints, antenna azimuth, elevation): §IV.2's gains extended per axis -- position 70,
-  # attitude and arms 100, antenna 70 (as delta^(3)); kd 15 throughout.
-  pm_spatial_capture:
-    kp: [70, 70, 70, 100, 100, 100, 100, 100, 100, 100, 100, 100, 70, 70]
-    kd: [15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15]
+    kp: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}
+    kd: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}

@@ -1,17 +1,15 @@
-# TJ, P&M Eq. (28). Gains of §IV.2 (heuristic in the paper), Eq. (39) order.
+# TJ, P&M Eq. (28).
+_target_: freeflyer.control.tj.TJController
 name: tj
-kp: [100, 100, 80, 80, 80, 80, 80, 80]
-kd: [150, 150, 100, 100, 100, 100, 100, 100]
-ki: null
+# Gains of §IV.2 (heuristic in the paper) per output group: on pm_planar_3arm, in Eq. (39) order,
+# kp = [100, 100, 80, 80, 80, 80, 80, 80], kd = [150, 150, 100, 100, 100, 100, 100, 100]; on
+# pm_spatial_2arm the same per axis (position 100 / 150, attitude, arms and antenna 80 / 100).
+# braked: the arms' gains, our choice (no such appendage on the papers' robots).
+kp: {spacecraft_position: 100, spacecraft_attitude: 80, arms: 80, pointing: 80, braked: 80}
+kd: {spacecraft_position: 150, spacecraft_attitude: 100, arms: 100, pointing: 100, braked: 100}
+ki: {}
 gains_by_scenario:
-  # pm_3d_singularity (pm_spatial_2arm, 14 outputs: x0 y0 z0, alpha beta gamma, arm1 xyz, arm2 xyz,
-  # antenna azimuth, elevation); the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the
-  # spacecraft and the arms at 2 s settling with critical damping (kp = 4, kd = 4), as the pointing.
+  # pm_3d_singularity: as MB1's (kp = kd = 4, 2 s settling with critical damping).
   pm_3d_singularity:
-    kp: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-    kd: [4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4]
-  # pm_spatial_capture (pm_spatial_2arm, 14 outputs as MB1's): §IV.2's TJ gains extended per axis --
-  # position 100 / 150, attitude, arms and antenna 80 / 100.
-  pm_spatial_capture:
-    kp: [100, 100, 100, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80]
-    kd: [150, 150, 150, 100, 100, 100, 100, 100, 100, 100, 100, 100, 100, 100]
+    kp: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}
+    kd: {spacecraft_position: 4, spacecraft_attitude: 4, arms: 4, pointing: 4, braked: 4}

@@ -13,15 +13,15 @@ defaults:
 objective:
   metric: peak_ee_err
 hparams:             # the paper's gains (conf/controller/tj.yaml); the study moves them
-  kp_base: 100.0     # the two spacecraft-position outputs (Eq. 39 order)
+  kp_base: 100.0     # the spacecraft-position outputs
   kp_rest: 80.0      # attitude and the end-effector outputs
   kd_base: 150.0
   kd_rest: 100.0
-controller:
-  kp: ["${hparams.kp_base}", "${hparams.kp_base}", "${hparams.kp_rest}", "${hparams.kp_rest}", "${hparams.kp_rest}",
-       "${hparams.kp_rest}", "${hparams.kp_rest}", "${hparams.kp_rest}"]
-  kd: ["${hparams.kd_base}", "${hparams.kd_base}", "${hparams.kd_rest}", "${hparams.kd_rest}", "${hparams.kd_rest}",
-       "${hparams.kd_rest}", "${hparams.kd_rest}", "${hparams.kd_rest}"]
+controller:          # per output group (conf/controller/tj.yaml): base = spacecraft position, rest = the others
+  kp: {spacecraft_position: "${hparams.kp_base}", spacecraft_attitude: "${hparams.kp_rest}", arms: "${hparams.kp_rest}",
+       pointing: "${hparams.kp_rest}", braked: "${hparams.kp_rest}"}
+  kd: {spacecraft_position: "${hparams.kd_base}", spacecraft_attitude: "${hparams.kd_rest}", arms: "${hparams.kd_rest}",
+       pointing: "${hparams.kd_rest}", braked: "${hparams.kd_rest}"}
 hydra:
   sweeper:
     direction: minimize

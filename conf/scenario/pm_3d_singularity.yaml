@@ -7,11 +7,10 @@
 defaults:
   - override /robot@_global_.robot: pm_spatial_2arm
 name: pm_3d_singularity
-kind: slew
-robot: pm_spatial_2arm
+_target_: freeflyer.scenarios.kinds.AttitudeSlew   # the scenario kind: what it needs from a robot, how it runs
 duration: 12.0                 # s simulated
 t_f: 9.5                       # s, end of the slew; beta = 90 deg at t_f / 2 = 4.75 s
 delta0_deg: [0.0, 75.0, 0.0]   # alpha, beta, gamma at t = 0
 deltaf_deg: [20.0, 105.0, 30.0]
-arms: [arm1, arm2]             # end-effector positions tracked (6 outputs)
-pointing: [antenna]            # boresight azimuth and elevation held (2 outputs)
+arms: null                     # null: every 3-joint appendage tracks its end-effector position (arm1, arm2: 6 outputs)
+pointing: null                 # null: every 2-joint appendage holds its boresight (antenna: azimuth, elevation)

@@ -1,7 +1,6 @@
 # P&M §IV: planar chase and capture of a drifting point target.
 name: pm_capture
-kind: capture
-robot: pm_planar_3arm
+_target_: freeflyer.scenarios.kinds.PlanarCapture   # the scenario kind: what it needs from a robot, how it runs
 duration: 20.0         # s simulated: t_f plus 5 s to show the errors vanish
 t_f: 15.0              # s
 x_obj0: [3.0, 4.0]     # m, target relative to the spacecraft, spacecraft frame at t = 0

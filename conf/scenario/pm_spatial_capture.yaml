@@ -9,8 +9,7 @@ defaults:
   - override /robot: pm_spatial_2arm
 scenario:
   name: pm_spatial_capture
-  kind: capture
-  robot: pm_spatial_2arm
+  _target_: freeflyer.scenarios.kinds.SpatialCapture   # the scenario kind: what it needs from a robot, how it runs
   duration: 20.0                 # s simulated: t_f plus 5 s, as pm_capture
   t_f: 15.0                      # s, as §IV.2
   x_obj0: [3.0, 4.0, 0.5]        # m, target relative to the spacecraft, spacecraft frame at t = 0 (x, y of §IV.2)

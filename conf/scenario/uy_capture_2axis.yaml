@@ -8,8 +8,7 @@ defaults:
   - override /controller: rmrc
 scenario:
   name: uy_capture_2axis
-  kind: line
-  robot: uy_3dof
+  _target_: freeflyer.scenarios.kinds.StraightLine   # the scenario kind: what it needs from a robot, how it runs
   duration: 12.0
   t_f: 10.0                      # s, length of the line (rest-to-rest quintic: bell-shaped speed, Fig. 5b)
   initial_joints_deg: [20.0, -45.0, 90.0]

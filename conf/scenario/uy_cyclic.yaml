@@ -6,8 +6,7 @@ defaults:
   - override /controller: rmrc
 scenario:
   name: uy_cyclic
-  kind: joint_motion
-  robot: uy_3dof
+  _target_: freeflyer.scenarios.kinds.JointMotion   # the scenario kind: what it needs from a robot, how it runs
   duration: 20.0
   t_f: 20.0
   waypoints_deg: [[0.0, -90.0, 90.0], [0.0, -30.0, 90.0], [0.0, -30.0, 30.0], [0.0, -90.0, 30.0], [0.0, -90.0, 90.0]]

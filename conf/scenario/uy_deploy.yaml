@@ -6,8 +6,7 @@ defaults:
   - override /controller: rmrc
 scenario:
   name: uy_deploy
-  kind: joint_motion
-  robot: uy_3dof
+  _target_: freeflyer.scenarios.kinds.JointMotion   # the scenario kind: what it needs from a robot, how it runs
   duration: 25.0                 # s simulated
   t_f: 20.0                      # s, length of the joint motion (Fig. 3b's time axis is not given)
   waypoints_deg: [[0.0, -135.0, -90.0], [0.0, 0.0, 0.0]]

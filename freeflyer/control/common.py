@@ -7,11 +7,17 @@ forces Q in the v-coordinates of Eq. (10); :func:`allocate` inverts Eq. (14).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["ControlError", "OutputSelection", "Reference", "TaskSpaceController", "allocate", "saturate",
-           "state_in_model", "wrap_angle"]
+__all__ = ["ControlError", "GAIN_GROUPS", "OutputSelection", "Reference", "TaskSpaceController", "allocate",
+           "expand_gains", "saturate", "state_in_model", "wrap_angle"]
+
+# The output groups a scenario's rows belong to (freeflyer.control.protocol.ControllerContext):
+# gains are given per group and expanded to the robot's rows, so one controller config fits every
+# robot a scenario runs on (P&M §IV.2 gives its gains this way: x0, y0 | theta0 | arms | delta^(3)).
+GAIN_GROUPS = ("spacecraft_position", "spacecraft_attitude", "arms", "pointing", "braked")
 
 
 class ControlError(RuntimeError):
@@ -107,8 +113,69 @@ def saturate(u: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return np.clip(u, -limits, limits), clipped
 
 
+def expand_gains(gains, groups, key: str, allow_zero: bool = False) -> np.ndarray | None:
+    """One gain per output row from ``gains`` as a config gives them.
+
+    Parameters
+    ----------
+    gains : None; a number (every row); a list (one per row, exactly); or a mapping of
+        :data:`GAIN_GROUPS` -> number, optionally with ``rows`` (a list, one per row, which then
+        takes precedence over the groups)
+    groups : (n,) sequence of str -- the group of each output row (the scenario's ``output_groups``)
+    key : config key for the one-line errors (``controller.kp``)
+    allow_zero : integral gains may be 0; proportional and derivative gains must be > 0
+
+    Returns
+    -------
+    (n,) float array, or None when ``gains`` is None (or a mapping with nothing set)
+    """
+    if gains is None:
+        return None
+    n = len(groups)
+    if isinstance(gains, Mapping):
+        for name in gains:
+            if name not in (*GAIN_GROUPS, "rows"):
+                raise ValueError(f"{key}.{name}: not an output group (have {', '.join(GAIN_GROUPS)}, or rows)")
+        if gains.get("rows") is not None:
+            out, where = _gain_array(gains["rows"], f"{key}.rows"), f"{key}.rows"
+        elif all(gains.get(g) is None for g in GAIN_GROUPS):
+            return None
+        else:
+            out = np.empty(n)
+            for g in dict.fromkeys(groups):
+                if gains.get(g) is None:
+                    raise ValueError(f"{key}.{g}: the scenario has {list(groups).count(g)} {g} output(s) on this "
+                                     "robot; give their gain")
+                out[[k for k, h in enumerate(groups) if h == g]] = _gain_array(gains[g], f"{key}.{g}", 1)[0]
+            where = key
+    elif isinstance(gains, (list, tuple, np.ndarray)):
+        out, where = _gain_array(gains, key), key
+    else:
+        out, where = np.full(n, _gain_array(gains, key, 1)[0]), key
+    if out.size != n:
+        raise ValueError(f"{where}: needs {n} gains, one per output row of this scenario on this robot "
+                         f"(got {out.size}); or give them per output group ({', '.join(dict.fromkeys(groups))})")
+    bad = out < 0 if allow_zero else out <= 0
+    if np.any(bad):
+        raise ValueError(f"{where}: must be {'>= 0' if allow_zero else '> 0'} (got {list(out)})")
+    return out
+
+
+def _gain_array(value, key, size=None) -> np.ndarray:
+    arr = None
+    if not isinstance(value, (str, bytes, bool, Mapping)):
+        try:
+            arr = np.atleast_1d(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)) or (size is not None and arr.size != size):
+        raise ValueError(f"{key}: must be {'a number' if size == 1 else 'finite numbers'} (got {value!r})")
+    return arr
+
+
 class TaskSpaceController:
-    """Gains and integral state shared by MB1, TJ and MB2.
+    """Gains and integral state shared by MB1, TJ and MB2: the torque-level controller protocol
+    (:class:`freeflyer.control.protocol.Controller`).
 
     Parameters
     ----------
@@ -116,6 +183,28 @@ class TaskSpaceController:
     kp, kd : (n,) positive gains, one per output row
     ki : (n,) optional integral gains (0 = PD as in the paper)
     """
+
+    command_level = "generalized_force"
+
+    @classmethod
+    def from_config(cls, model, config: Mapping[str, Any], context) -> "TaskSpaceController":
+        """From the run's ``controller`` config: ``kp``, ``kd``, ``ki`` per output group (or
+        per row), ``controller.gains_by_scenario.<scenario>`` instead when the scenario has its own
+        gains there; the controller takes no ``params``. See :func:`expand_gains`."""
+        from freeflyer.control.protocol import check_params
+
+        check_params(config.get("params"), {})
+        by = config.get("gains_by_scenario") or {}
+        prefix, gains = ((f"controller.gains_by_scenario.{context.scenario}", by[context.scenario])
+                         if context.scenario in by else ("controller", config))
+        groups = context.output_groups
+        kp = expand_gains(gains.get("kp"), groups, f"{prefix}.kp")
+        kd = expand_gains(gains.get("kd"), groups, f"{prefix}.kd")
+        for name, value in (("kp", kp), ("kd", kd)):
+            if value is None:
+                raise ValueError(f"{prefix}.{name}: {config.get('name', cls.__name__)} needs gains "
+                                 f"(per output group: {', '.join(dict.fromkeys(groups))})")
+        return cls(model, kp, kd, expand_gains(gains.get("ki"), groups, f"{prefix}.ki", allow_zero=True))
 
     def __init__(self, model, kp, kd, ki=None):
         self.model = model

@@ -19,6 +19,7 @@ import numpy as np
 from freeflyer.model.rotations import np_quat_to_matrix
 
 __all__ = [
+    "RMRCController",
     "RateCommand",
     "FreeFloatingError",
     "base_rates_from_joint_rates",
@@ -225,3 +226,64 @@ def jstar_fixed_base_gap(robot, q, ee: str, scales=(1.0, 10.0, 100.0, 1000.0)) -
         model = robot.with_mass_properties(robot.description.scaled(f, f))
         gaps.append(float(np.linalg.norm(model.generalized_jacobian(q, ee)[:nt] - fixed_base_jacobian(model, q, ee))))
     return gaps
+
+
+_RATE_LAWS = {"free": rmrc_joint_rates, "3axis": three_axis_rates, "2axis": two_axis_rates}
+
+
+@dataclass(frozen=True)
+class RMRCController:
+    """Resolved motion rate control with J* (U&Y Eq. 22) and attitude control by counter momentum
+    (Eq. 28-31): the rate-level controller protocol (:class:`freeflyer.control.protocol.RateController`).
+
+    Parameters
+    ----------
+    attitude_mode : ``free`` (U&Y B: base free, :func:`rmrc_joint_rates`), ``3axis`` (C1,
+        :func:`three_axis_rates`) or ``2axis`` (C2, :func:`two_axis_rates`)
+    position_gain : 1/s, feedback on the end-effector position error (corrects integration drift)
+    dls_threshold : m^3, manipulability below which a damped least-squares inverse is used
+    min_manipulability : below this the run stops (J* singular)
+    damping : DLS damping at zero manipulability
+    """
+
+    attitude_mode: str = "free"
+    position_gain: float = 10.0
+    dls_threshold: float = 0.05
+    min_manipulability: float = 1e-6
+    damping: float = 0.05
+
+    command_level = "joint_rate"
+
+    def __post_init__(self):
+        if self.attitude_mode not in ATTITUDE_MODES:
+            raise ValueError(f"controller.attitude_mode: must be one of {', '.join(ATTITUDE_MODES)} "
+                             f"(got {self.attitude_mode!r})")
+
+    @classmethod
+    def from_config(cls, model, config, context) -> "RMRCController":
+        """From ``controller``: ``attitude_mode``, ``kp`` (the end-effector rows' gain, group
+        ``arms``; its mean is the position gain), ``dls_threshold``, ``min_manipulability``,
+        ``damping``; no ``params``."""
+        from freeflyer.control.common import expand_gains
+        from freeflyer.control.protocol import check_params
+
+        check_params(config.get("params"), {})
+        mode = config.get("attitude_mode", "free")
+        if mode not in ATTITUDE_MODES:
+            raise ValueError(f"controller.attitude_mode: must be one of {', '.join(ATTITUDE_MODES)} (got {mode!r})")
+        kp = expand_gains(config.get("kp"), context.output_groups or ("arms",) * 3, "controller.kp", allow_zero=True)
+        if kp is None:
+            raise ValueError("controller.kp.arms: RMRC needs its end-effector position gain (1/s)")
+        numbers = {}
+        for key in ("dls_threshold", "min_manipulability", "damping"):
+            value = config.get(key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+                raise ValueError(f"controller.{key}: must be >= 0 (got {value!r})")
+            numbers[key] = float(value)
+        return cls(attitude_mode=mode, position_gain=float(np.mean(kp)), **numbers)
+
+    def rate_command(self, robot, q, ee: str, P_dot_des, P_err, t: float, *, L0=None, P0=None) -> RateCommand:
+        """Joint and base rates of the configured law (U&Y Eq. 22 / 28-31) at ``q`` (nq,)."""
+        return _RATE_LAWS[self.attitude_mode](robot, q, ee, P_dot_des, P_err, self.position_gain, t=t, L0=L0, P0=P0,
+                                             dls_threshold=self.dls_threshold,
+                                             min_manipulability=self.min_manipulability, damping=self.damping)

@@ -39,18 +39,21 @@ def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "
         ``compiled`` emits C and loads it (fast; needs a C compiler), ``casadi``
         evaluates the SX graph, ``auto`` compiles when a compiler exists.
     """
+    return Robot(describe_robot(name_or_path, source=source), backend=backend)
+
+
+def describe_robot(name_or_path: str | Path | Mapping[str, Any], *, source: str | None = None) -> RobotDescription:
+    """The :class:`RobotDescription` :func:`load_robot` would build a model of, without building it
+    (a scenario checks what it needs from the robot before anything is compiled)."""
     if isinstance(name_or_path, Mapping):
-        desc = parse_robot(name_or_path, source=source or "<dict>")
-    else:
-        path = Path(name_or_path)
-        if path.suffix in (".yaml", ".yml") or path.exists():
-            desc = load_description(path)
-        else:
-            candidate = BUILTIN_ROBOT_DIR / f"{name_or_path}.yaml"
-            if not candidate.exists():
-                raise ValueError(f"{name_or_path}: unknown robot name (built-ins: {', '.join(builtin_robot_names())})")
-            desc = load_description(candidate)
-    return Robot(desc, backend=backend)
+        return parse_robot(name_or_path, source=source or "<dict>")
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return load_description(path)
+    candidate = BUILTIN_ROBOT_DIR / f"{name_or_path}.yaml"
+    if not candidate.exists():
+        raise ValueError(f"{name_or_path}: unknown robot name (built-ins: {', '.join(builtin_robot_names())})")
+    return load_description(candidate)
 
 
 _F64 = np.dtype(np.float64)

@@ -122,6 +122,8 @@ def parameter_fields() -> tuple[tuple[str, tuple[str, ...], pa.DataType], ...]:
             tp = hints[f.name]
             if path == () and f.name in NOT_PARAMETERS + ("robot",):
                 continue
+            if f.name.startswith("_"):   # _target_: the class; the run's name columns say which
+                continue
             if dataclasses.is_dataclass(tp):
                 walk(tp, path + (f.name,))
                 continue
@@ -158,14 +160,15 @@ def _cast(value, at: pa.DataType):
 
 def parameter_values(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     """column -> value (typed) of every parameter column; all None for a config that was not composed.
-    ``controller_kp/kd/ki`` are the gains the run used (``controller.gains_by_scenario.<scenario>``
-    when the scenario has its own)."""
+    ``controller_kp_<group>`` (and ``_kd_``, ``_ki_``) are the gains the run used
+    (``controller.gains_by_scenario.<scenario>`` when the scenario has its own)."""
     out = {col: (None if cfg is None else _cast(_get(cfg, path), at)) for col, path, at in parameter_fields()}
     by = (_get(cfg, ("controller", "gains_by_scenario")) or {}) if cfg is not None else {}
     own = by.get(_get(cfg, ("scenario", "name"))) if isinstance(by, Mapping) else None
     if isinstance(own, Mapping):
-        for key in ("kp", "kd", "ki"):
-            out[f"controller_{key}"] = _cast(own.get(key), pa.list_(pa.float64()))
+        for col, path, at in parameter_fields():
+            if path[:1] == ("controller",) and len(path) == 3 and path[1] in ("kp", "kd", "ki"):
+                out[col] = _cast(_get(own, path[1:]), at)
     return out
 
 

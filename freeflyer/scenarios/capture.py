@@ -41,11 +41,25 @@ class CaptureSettings:
     grasp_half_width: float = 0.1          # m, grasp points either side of the target (our choice)
     grasp_misalignment_deg: float = 0.0    # deg, Fig. 5(b) uses 5
     reach_margin: float = 0.95             # fraction of the arm length counted as reachable
-    capture_arms: tuple = ("arm1", "arm2")
-    attitude_appendage: str = "antenna"
+    capture_arms: tuple = ("arm1", "arm2")  # +x grasp point first (freeflyer.scenarios.kinds.capture_roles)
+    pointing: tuple = ("antenna",)         # 1-joint appendages holding their inertial attitude; others braked
     replan_tolerance: float = 0.02         # m, measured target off its predicted path -> replan (§IV.1)
     target_dv_time: float | None = None    # s, the target's velocity changes by target_dv then (a test of replanning)
     target_dv: tuple = (0.0, 0.0)          # m/s, inertial
+
+
+def _output_groups(robot, arms, pointing, pointing_rows: int) -> tuple[str, ...]:
+    """Row groups: spacecraft position and attitude, then per appendage (description order) its
+    joints' count of ``arms`` rows (the hand's position plus a braked wrist, or its braked joints),
+    ``pointing_rows`` ``pointing`` rows, or its joints' count of ``braked`` rows."""
+    nt, nr = robot.layout.n_trans, robot.layout.n_rot
+    out = ["spacecraft_position"] * nt + ["spacecraft_attitude"] * nr
+    for app in robot.description.appendages:
+        if app.name in pointing:
+            out += ["pointing"] * pointing_rows
+        else:
+            out += ["arms" if app.name in arms else "braked"] * len(app.links)
+    return tuple(out)
 
 
 def _rot2(a):
@@ -63,9 +77,9 @@ class CaptureScenario:
         self.robot = plant
         self.s = settings
         d = plant.description
-        for name in (*settings.capture_arms, settings.attitude_appendage):
+        for name in (*settings.capture_arms, *settings.pointing):
             if name not in [a.name for a in d.appendages]:
-                raise ValueError(f"scenario.capture_arms: unknown appendage {name!r}")
+                raise ValueError(f"scenario.arms: unknown appendage {name!r}")
         self.q0, self.v0 = self._initial_state()
         self.x0_I = plant.body_poses(self.q0)[plant.body_names[0]][0][:2]
         T00 = _rot2(self.q0[2])
@@ -75,7 +89,8 @@ class CaptureScenario:
         # Eq. (40) adds v_0 to the measured relative velocity: the target's inertial velocity.
         self.v_obj_I = T00 @ (v_rel + v0_B)
         self.x_obj_I0 = self.x0_I + T00 @ x_obj0
-        self.antenna_angle = float(plant.task_rows_euler(self.q0)[plant.task_row_index[f"{settings.attitude_appendage}_attitude"][0]])
+        y0 = plant.task_rows_euler(self.q0)
+        self.pointing_angle = {a: float(y0[plant.task_row_index[f"{a}_attitude"][0]]) for a in settings.pointing}
         self.segments: dict[str, QuinticSegment] = {}
         self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
                           for arm in settings.capture_arms}
@@ -191,24 +206,32 @@ class CaptureScenario:
         y += list(pos); yd += list(vel); ydd += list(acc)
         rows.append(("task", idx["spacecraft_attitude"][0])); angular.append(True); labels.append("theta0")
         y.append(th); yd.append(w); ydd.append(a)
-        for arm in self.s.capture_arms:
-            joints = r.appendage_joint_indices(arm)
-            if t >= self.t_switch[arm]:
-                seg = self._segment(arm, t, q, v)
+        home = self.q0[3:]
+        for app in r.description.appendages:  # description order: the rows of output_groups
+            name = app.name
+            joints = r.appendage_joint_indices(name)
+            if name in self.s.pointing:
+                rows.append(("task", idx[f"{name}_attitude"][0])); angular.append(True); labels.append(f"{name}_attitude")
+                y.append(self.pointing_angle[name]); yd.append(0.0); ydd.append(0.0)
+                continue
+            if name in self.s.capture_arms and t >= self.t_switch[name]:
+                seg = self._segment(name, t, q, v)
                 p, pv, pa = seg.evaluate(t)
-                for k, row in enumerate(self._ee_index[arm]):
-                    rows.append(("task", row)); angular.append(False); labels.append(f"{arm}_{'xy'[k]}")
+                for k, row in enumerate(self._ee_index[name]):
+                    rows.append(("task", row)); angular.append(False); labels.append(f"{name}_{'xy'[k]}")
                 y += list(p); yd += list(pv); ydd += list(pa)
-            else:
-                home = self.q0[3:]
-                for j in joints:
-                    rows.append(("joint", j)); angular.append(True); labels.append(r.joint_names[j])
-                    y.append(home[j]); yd.append(0.0); ydd.append(0.0)
-        rows.append(("task", idx[f"{self.s.attitude_appendage}_attitude"][0])); angular.append(True)
-        labels.append(f"{self.s.attitude_appendage}_attitude")
-        y.append(self.antenna_angle); yd.append(0.0); ydd.append(0.0)
+                joints = joints[2:]  # a wrist beyond the two joints that place the hand: held at home
+            for j in joints:
+                rows.append(("joint", j)); angular.append(True); labels.append(r.joint_names[j])
+                y.append(home[j]); yd.append(0.0); ydd.append(0.0)
         sel = OutputSelection(tuple(rows), tuple(angular), tuple(labels))
         return sel, Reference(np.array(y), np.array(yd), np.array(ydd)), self.phase_of(t)
+
+    @property
+    def output_groups(self) -> tuple[str, ...]:
+        """The group of each output row of :meth:`reference` (x0, y0, theta0, then each appendage
+        in description order), for gains given per group (:func:`freeflyer.control.common.expand_gains`)."""
+        return _output_groups(self.robot, self.s.capture_arms, self.s.pointing, 1)
 
     def _segment(self, arm, t, q, v):
         seg = self.segments.get(arm)
@@ -242,8 +265,8 @@ class CaptureScenario:
             else:
                 q_des = q.copy()
                 joints = r.appendage_joint_indices(app.name)
-                if app.name == self.s.attitude_appendage:
-                    err = wrap_angle(self.antenna_angle - y[r.task_row_index[f"{app.name}_attitude"][0]])
+                if app.name in self.s.pointing:
+                    err = wrap_angle(self.pointing_angle[app.name] - y[r.task_row_index[f"{app.name}_attitude"][0]])
                     q_des[3 + joints[-1]] += err
                 else:
                     q_des[3 + np.array(joints)] = home[3 + np.array(joints)]
@@ -277,8 +300,8 @@ class SpatialCaptureSettings:
     standoff: float = 1.0
     grasp_half_width: float = 0.1          # m, grasp points either side of the target centre, target-fixed
     reach_margin: float = 0.95
-    capture_arms: tuple = ("arm1", "arm2")
-    pointing_appendage: str = "antenna"
+    capture_arms: tuple = ("arm1", "arm2")  # +x grasp point first (freeflyer.scenarios.kinds.capture_roles)
+    pointing: tuple = ("antenna",)         # 2-joint appendages holding their boresight inertially; others braked
 
 
 def _skew(w):
@@ -308,7 +331,7 @@ class SpatialCaptureScenario:
         self.s = s = settings
         d = plant.description
         names = [a.name for a in d.appendages]
-        for name in (*s.capture_arms, s.pointing_appendage):
+        for name in (*s.capture_arms, *s.pointing):
             if name not in names:
                 raise ValueError(f"scenario.capture_arms: unknown appendage {name!r} (robot has {', '.join(names)})")
         self._ee_of = dict(zip(names, plant.end_effector_names))
@@ -324,7 +347,7 @@ class SpatialCaptureScenario:
         self.x_obj_I0 = self.x0_I + self.T00 @ x_obj0
         self.w_obj = np.asarray(s.target_omega, float)
         y0 = plant.task_rows_euler(plant.configuration_to_euler(self.q0))
-        self.pointing0 = y0[plant.task_row_index[f"{s.pointing_appendage}_pointing"]]
+        self.pointing0 = {a: y0[plant.task_row_index[f"{a}_pointing"]] for a in s.pointing}
         self._delta_prev = np_matrix_to_euler(self.T00)
         v_B = self.T00.T @ self.v_obj_I
         heading = float(np.arctan2(v_B[1], v_B[0]))
@@ -420,26 +443,34 @@ class SpatialCaptureScenario:
         angular = [False] * 3 + [True] * 3
         labels = ["x0", "y0", "z0", "alpha", "beta", "gamma"]
         y, yd, ydd = [pos, delta], [vel, dd], [acc, ddd]
-        for arm in self.s.capture_arms:
-            if t >= self.t_switch[arm]:
-                p, pv, pa = self._arm_reference(arm, t, q, v)
-                rows += [("task", i) for i in idx[f"{self._ee_of[arm]}_position"]]
+        for app in r.description.appendages:  # description order: the rows of output_groups
+            name = app.name
+            if name in self.s.pointing:
+                rows += [("task", i) for i in idx[f"{name}_pointing"]]
+                angular += [True, True]
+                labels += [f"{name}_azimuth", f"{name}_elevation"]
+                y.append(self.pointing0[name]); yd.append(np.zeros(2)); ydd.append(np.zeros(2))
+                continue
+            joints = list(r.appendage_joint_indices(name))
+            if name in self.s.capture_arms and t >= self.t_switch[name]:
+                p, pv, pa = self._arm_reference(name, t, q, v)
+                rows += [("task", i) for i in idx[f"{self._ee_of[name]}_position"]]
                 angular += [False] * 3
-                labels += [f"{arm}_{c}" for c in "xyz"]
+                labels += [f"{name}_{c}" for c in "xyz"]
                 y.append(p); yd.append(pv); ydd.append(pa)
-            else:
-                joints = r.appendage_joint_indices(arm)
+                joints = joints[3:]  # a wrist beyond the three joints that place the hand: held at home
+            if joints:
                 rows += [("joint", j) for j in joints]
                 angular += [True] * len(joints)
                 labels += [r.joint_names[j] for j in joints]
                 y.append(self.q0[7:][joints]); yd.append(np.zeros(len(joints))); ydd.append(np.zeros(len(joints)))
-        a = self.s.pointing_appendage
-        rows += [("task", i) for i in idx[f"{a}_pointing"]]
-        angular += [True, True]
-        labels += [f"{a}_azimuth", f"{a}_elevation"]
-        y.append(self.pointing0); yd.append(np.zeros(2)); ydd.append(np.zeros(2))
         ref = Reference(np.concatenate(y), np.concatenate(yd), np.concatenate(ydd), attitude=(quat, omega, omega_dot))
         return OutputSelection(tuple(rows), tuple(angular), tuple(labels)), ref, self.phase_of(t)
+
+    @property
+    def output_groups(self) -> tuple[str, ...]:
+        """The group of each output row of :meth:`reference` (as the planar capture's)."""
+        return _output_groups(self.robot, self.s.capture_arms, self.s.pointing, 2)
 
     def _arm_reference(self, arm, t, q, v):
         """The quintic to the grasp point (planned when the arm switches), then the grasp point itself."""
@@ -475,9 +506,9 @@ class SpatialCaptureScenario:
                 desired = (self.grasp_point(app.name, t)[0] if t >= self.s.t_f
                            else self.segments[app.name].evaluate(t)[0])
                 out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(desired - poses[ee][0]))
-            elif app.name == self.s.pointing_appendage:
+            elif app.name in self.s.pointing:
                 b = poses[ee][1][:, 0]
-                az, el = self.pointing0
+                az, el = self.pointing0[app.name]
                 b_des = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
                 ang = float(np.arccos(np.clip(b @ b_des, -1.0, 1.0)))
                 out[f"pointing_err_{app.name}"] = ang

@@ -10,10 +10,31 @@ from freeflyer.model.codegen import IntegrationError
 from freeflyer.control.common import ControlError, allocate, saturate, state_in_model
 from freeflyer.planning.chase import PlanningError
 
-__all__ = ["ClosedLoopResult", "run_closed_loop"]
+__all__ = ["ClosedLoopResult", "ControllerCrash", "run_closed_loop"]
 
 _LOG = logging.getLogger("freeflyer.control")
 _DIVERGED_SPEED = 1e3  # |v| beyond this (m/s or rad/s) is not a maneuver any more
+
+
+class ControllerCrash(RuntimeError):
+    """The controller raised something other than :class:`~freeflyer.control.common.ControlError`
+    (or returned a wrongly sized command): a bug, not a property of the run -- recorded ``error``
+    (rerun by the next sweep), never mistaken for a bad setting."""
+
+
+def _command(controller, t, q, v, sel, ref, dt, nv):
+    """``controller(...)`` with anything but a ControlError turned into a ControllerCrash."""
+    try:
+        Q, e = controller(t, q, v, sel, ref, dt)
+    except (ControlError, PlanningError, FloatingPointError):
+        raise
+    except Exception as exc:  # noqa: BLE001 -- whatever a user's controller raises is recorded, not a setting
+        raise ControllerCrash(f"controller {type(controller).__module__}.{type(controller).__qualname__} at "
+                              f"t = {t:.3f} s: {type(exc).__name__}: {exc}".splitlines()[0]) from exc
+    if np.shape(Q) != (nv,):
+        raise ControllerCrash(f"controller {type(controller).__qualname__} returned Q of shape {np.shape(Q)}, "
+                              f"not ({nv},) (generalized forces, one per velocity coordinate)")
+    return Q, e
 
 
 @dataclass
@@ -38,7 +59,8 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     Parameters
     ----------
     plant : Robot -- the true robot
-    controller : callable ``(t, q, v, selection, reference, dt) -> (Q, e)``
+    controller : a torque-level controller (:class:`freeflyer.control.protocol.Controller`):
+        ``model`` and ``(t, q, v, selection, reference, dt) -> (Q, e)``
     scenario : object with ``initial_state()``, ``reference(t, q, v)`` -> (selection, reference, phase)
         and ``sample(t, q, v, plant)`` -> dict of extra columns (errors)
     control_dt, output_dt : s; output_dt must be a whole multiple of control_dt
@@ -70,7 +92,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
                 break
             sel, ref, phase = scenario.reference(t, q, v)
             q_m, v_m = state_in_model(plant, model, q, v)
-            Q, _e = controller(t, q_m, v_m, sel, ref, control_dt)
+            Q, _e = _command(controller, t, q_m, v_m, sel, ref, control_dt, plant.nv)
             u_cmd = allocate(model, q_m, Q)
             if not np.all(np.isfinite(u_cmd)):
                 raise ControlError("actuator command is not finite")

@@ -8,10 +8,9 @@ from functools import cached_property
 import numpy as np
 import pandas as pd
 
-from freeflyer.control.free_floating import (ATTITUDE_MODES, FreeFloatingError, RateCommand, base_rates_from_joint_rates,
-                            computed_joint_torques, free_floating_velocity, integrate_rates, manipulability,
-                            rmrc_joint_rates,
-                            three_axis_rates, two_axis_rates)
+from freeflyer.control.free_floating import (FreeFloatingError, RateCommand, RMRCController,
+                                             base_rates_from_joint_rates, computed_joint_torques,
+                                             free_floating_velocity, integrate_rates, manipulability)
 from freeflyer.planning.chase import QuinticSegment
 from freeflyer.model.rotations import np_matrix_to_euler, np_quat_to_matrix
 
@@ -54,13 +53,9 @@ class LineTask:
     duration: float
 
 
-@dataclass(frozen=True)
-class RMRCSettings:
-    attitude_mode: str = "free"          # free (B) | 3axis (C1) | 2axis (C2)
-    position_gain: float = 10.0          # 1/s, feedback on the end-effector position error
-    dls_threshold: float = 0.05          # m^3: below this manipulability the DLS inverse is used
-    min_manipulability: float = 1e-6     # below this the run stops: J* singular
-    damping: float = 0.05                # DLS damping at zero manipulability
+# The settings of RMRC are the controller itself (freeflyer.control.free_floating.RMRCController);
+# the old name is kept for callers that built the settings by hand.
+RMRCSettings = RMRCController
 
 
 def _base_columns(robot, q, v, q0):
@@ -140,20 +135,14 @@ def simulate_dynamic_joint_motion(robot, motion: JointMotion, q0, t_final, t_eva
     return sol.t, x[:, :nq], x[:, nq:], np.array([u_of(t, xi)[-K:] for t, xi in zip(sol.t, x)])
 
 
-_LAWS = {"free": rmrc_joint_rates, "3axis": three_axis_rates, "2axis": two_axis_rates}
-
-
-def run_line(robot, task: LineTask, settings: RMRCSettings, t_final, output_dt, *, L0=None, P0=None):
-    """B / C1 / C2: the end effector follows a straight line by RMRC (Eq. 22), with the base
-    free, under 3-axis (Eq. 28-31) or 2-axis attitude control.
+def run_line(robot, task: LineTask, controller, t_final, output_dt, *, L0=None, P0=None):
+    """B / C1 / C2: the end effector follows a straight line under a rate-level controller
+    (``controller.rate_command``, :class:`freeflyer.control.protocol.RateController`): RMRC
+    (Eq. 22) with the base free, 3-axis (Eq. 28-31) or 2-axis attitude control.
 
     Returns (samples, error): error is None or the FreeFloatingError that ended the run early."""
-    if settings.attitude_mode not in ATTITUDE_MODES:
-        raise ValueError(f"controller.attitude_mode: must be one of {', '.join(ATTITUDE_MODES)} "
-                         f"(got {settings.attitude_mode!r})")
     if robot.planar:
         raise ValueError("scenario: the free-floating scenarios need a spatial robot")
-    law = _LAWS[settings.attitude_mode]
     ee = robot.end_effector_names[0]
     q0 = robot.home_configuration()
     q0[7:] = np.asarray(task.initial_joints, float)
@@ -161,13 +150,11 @@ def run_line(robot, task: LineTask, settings: RMRCSettings, t_final, output_dt, 
     P_end = P_start + np.asarray(task.offset, float)
     _check_reach(robot, q0, P_end)
     seg = QuinticSegment(P_start, np.zeros(3), np.zeros(3), P_end, np.zeros(3), np.zeros(3), 0.0, task.duration)
-    kw = dict(L0=L0, P0=P0, dls_threshold=settings.dls_threshold, min_manipulability=settings.min_manipulability,
-              damping=settings.damping)
 
     def command(t, q) -> RateCommand:
         P_des, P_dot_des, _ = seg.evaluate(t)
         P = robot.end_effector_poses(q)[ee][0]
-        return law(robot, q, ee, P_dot_des, P_des - P, settings.position_gain, t=t, **kw)
+        return controller.rate_command(robot, q, ee, P_dot_des, P_des - P, t, L0=L0, P0=P0)
 
     def v_of(t, q):
         c = command(t, q)
@@ -189,7 +176,7 @@ def run_line(robot, task: LineTask, settings: RMRCSettings, t_final, output_dt, 
                  "ee_x": P[0], "ee_y": P[1], "ee_z": P[2], "ee_des_x": P_des[0], "ee_des_y": P_des[1],
                  "ee_des_z": P_des[2]}
         row = _row(robot, t, "line", q, v, q0, extra)
-        row["sc_att_err"] = row["base_rotation"] if settings.attitude_mode == "3axis" else np.nan
+        row["sc_att_err"] = row["base_rotation"] if getattr(controller, "attitude_mode", None) == "3axis" else np.nan
         rows.append(row)
     return pd.DataFrame(rows), error
 

@@ -67,6 +67,20 @@ class AttitudeSlewScenario:
     def initial_state(self):
         return self.q0.copy(), np.zeros(self.robot.nv)
 
+    @property
+    def output_groups(self) -> tuple[str, ...]:
+        """The group of each output row of :meth:`reference`: spacecraft position and attitude,
+        then per appendage (description order) 3 ``arms``, 2 ``pointing`` or its joints' ``braked`` rows."""
+        out = ["spacecraft_position"] * 3 + ["spacecraft_attitude"] * 3
+        for app in self.robot.description.appendages:
+            if app.name in self.s.arms:
+                out += ["arms"] * 3
+            elif app.name in self.s.pointing:
+                out += ["pointing"] * 2
+            else:
+                out += ["braked"] * len(app.links)
+        return tuple(out)
+
     def desired_attitude(self, t):
         """(delta, delta_dot, delta_ddot) and the quaternion, body rate and its derivative
         (desired frame) that MB2 uses: omega_des = S0 delta_dot."""
