@@ -159,8 +159,6 @@ def test_initial_state_is_the_papers(mb1_run, pm_robot):
 def test_every_setting_reaches_the_scenario(pm_robot):
     """Each scenario/planner key of the run config lands in its own CaptureSettings field
     (distinct values, so a swapped or dropped key shows)."""
-    from freeflyer.scenarios.maneuver import build_scenario
-
     over = {"planner.a1": "[0.31,0.29]", "planner.decel_ratio": "0.23", "planner.a1_rot": "0.061",
             "planner.decel_ratio_rot": "0.47", "planner.rot_time_fraction": "0.66", "planner.standoff": "1.05",
             "planner.grasp_half_width": "0.09", "planner.grasp_misalignment_deg": "2.5",
@@ -168,7 +166,7 @@ def test_every_setting_reaches_the_scenario(pm_robot):
             "scenario.x_obj0": "[3.1,3.9]", "scenario.v_obj0": "[0.051,0.099]", "scenario.v0": "[0.011,0.009]",
             "scenario.omega0": "0.0012", "scenario.target_dv_time": "3.3", "scenario.target_dv": "[0.002,0.001]"}
     cfg = compose_run([f"{k}={v}" for k, v in over.items()])
-    s = build_scenario(pm_robot, cfg).s
+    s = _build(pm_robot, cfg).s
     expected = {"a1": (0.31, 0.29), "decel_ratio": 0.23, "a1_rot": 0.061, "decel_ratio_rot": 0.47,
                 "rot_time_fraction": 0.66, "standoff": 1.05, "grasp_half_width": 0.09,
                 "grasp_misalignment_deg": 2.5, "reach_margin": 0.93, "replan_tolerance": 0.021, "t_f": 14.5,
@@ -180,11 +178,14 @@ def test_every_setting_reaches_the_scenario(pm_robot):
 
 def test_misaligned_grasp_turns_the_final_attitude(pm_robot):
     """Fig. 5(b): grasp_misalignment_deg rotates the planned final attitude by that angle."""
-    from freeflyer.scenarios.maneuver import build_scenario
-
-    a = build_scenario(pm_robot, compose_run([]))
-    b = build_scenario(pm_robot, compose_run(["planner.grasp_misalignment_deg=5.0"]))
+    a = _build(pm_robot, compose_run([]))
+    b = _build(pm_robot, compose_run(["planner.grasp_misalignment_deg=5.0"]))
     assert float(wrap_angle(b.theta_f - a.theta_f)) == pytest.approx(np.radians(5.0), abs=1e-12)
     th_a, _, _ = a.plan.evaluate_rotation(10.5)
     th_b, _, _ = b.plan.evaluate_rotation(10.5)
     assert float(wrap_angle(th_b - th_a)) == pytest.approx(np.radians(5.0), abs=1e-9)
+
+
+def _build(plant, cfg):
+    """The scenario's reference object on ``plant``, through its ``scenario._target_`` (as run_maneuver)."""
+    return scenario_kind(cfg).build(plant)

@@ -99,8 +99,8 @@ def test_unstable_sampled_loop_is_recorded_as_diverged():
     the state grows without bound and the run ends ``diverged`` (not ok, not failed),
     keeping the samples before it."""
     cfg = compose_run(["controller=mb1", "sim.control_rate=20", "sim.output_rate=20", "sim.t_final=5.0",
-                       "controller.kp=[1e4,1e4,1e4,1e4,1e4,1e4,1e4,1e4]",
-                       "controller.kd=[10,10,10,10,10,10,10,10]"])
+                       "controller.kp.rows=[1e4,1e4,1e4,1e4,1e4,1e4,1e4,1e4]",
+                       "controller.kd.rows=[10,10,10,10,10,10,10,10]"])
     cfg["robot"] = _fast_robot_cfg(cfg)
     frame, info = run_maneuver(cfg)
     assert info["status"] == "diverged", info
@@ -194,10 +194,11 @@ def test_model_error_does_not_move_a_robot_at_rest_on_its_reference(pm_robot, na
     (§IV.2) every controller must command zero (no gravity, C(q, 0) = 0), because it measures
     the spacecraft and end-effector poses, not the true CM (state_in_model). Reading the
     plant's CM coordinates as its own would make the model see a position error."""
-    from freeflyer.scenarios.maneuver import CONTROLLERS
+    from freeflyer.control.protocol import resolve_target
 
+    controller_cls = resolve_target(compose_run([f"controller={name}"])["controller"]["_target_"], "controller._target_")
     model = pm_robot.with_mass_properties(perturbed_description(pm_robot.description, 0.1, 2))
-    res = run_closed_loop(pm_robot, CONTROLLERS[name](model, *GAINS), HoldScenario(pm_robot, np.zeros(8)),
+    res = run_closed_loop(pm_robot, controller_cls(model, *GAINS), HoldScenario(pm_robot, np.zeros(8)),
                           0.1, 0.01, 0.01)
     assert res.status == "ok"
     u = np.column_stack([res.columns[f"u_{n}"] for n in pm_robot.actuator_names])

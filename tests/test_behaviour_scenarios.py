@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 
 from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_quat, np_quat_to_matrix, np_rot_axis
-from freeflyer.scenarios.maneuver import build_scenario
 from run_config import compose_run
 
 
 @pytest.fixture(scope="module")
 def capture(pm_robot):
-    return build_scenario(pm_robot, compose_run([]))
+    return _build(pm_robot, compose_run([]))
 
 
 def _chord(radius, angle):
@@ -56,7 +55,7 @@ def slew_robot():
 
 @pytest.fixture(scope="module")
 def slew(slew_robot):
-    return build_scenario(slew_robot, compose_run(["scenario=pm_3d_singularity"]))
+    return _build(slew_robot, compose_run(["scenario=pm_3d_singularity"]))
 
 
 def test_slew_desired_body_rate_is_the_rate_of_the_desired_attitude(slew):
@@ -118,3 +117,10 @@ def test_slew_holds_position_and_arm_while_turning(controller, slew_robot):
     for ee in ("arm1_ee", "arm2_ee"):
         assert frame[f"ee_pos_err_{ee}"].max() < 1e-4
     assert np.degrees(frame.beta_des.iloc[-1]) > 85.0  # the attitude did move most of the way
+
+
+def _build(plant, cfg):
+    """The scenario's reference object on ``plant``, through its ``scenario._target_`` (as run_maneuver)."""
+    from freeflyer.scenarios.maneuver import scenario_kind
+
+    return scenario_kind(cfg).build(plant)

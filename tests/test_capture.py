@@ -8,7 +8,7 @@ import pytest
 
 from freeflyer.control.common import ControlError
 from freeflyer.control.mb2 import attitude_acceleration_command, quaternion_error
-from freeflyer.scenarios.maneuver import run_maneuver, validate_settings
+from freeflyer.scenarios.maneuver import run_maneuver
 from freeflyer.model.rotations import np_matrix_to_quat, np_rot_axis
 from run_config import CONF, compose_run
 
@@ -55,7 +55,9 @@ def test_same_config_same_results():
 
 
 @pytest.mark.parametrize("override,pattern", [
-    ("controller.kp=[70,70,-1,100,100,100,100,70]", r"^controller\.kp: must be > 0"),
+    ("controller.kp.arms=-1", r"^controller\.kp\.arms: must be > 0"),
+    ("controller.kp.rows=[70,70,-1,100,100,100,100,70]", r"^controller\.kp\.rows: must be > 0"),
+    ("controller.kp.rows=[70,70,100]", r"^controller\.kp\.rows: needs 8 gains, one per output row"),
     ("planner.a1=[0.0,0.2]", r"^planner\.a1: must be > 0"),
     ("scenario.t_f=0", r"^scenario\.t_f: must be > 0"),
     ("uncertainty.level=1.0", r"^uncertainty\.level: must be in \[0, 1\)"),
@@ -63,7 +65,7 @@ def test_same_config_same_results():
 ])
 def test_bad_settings_name_the_key(override, pattern, pm_robot):
     with pytest.raises(ValueError, match=pattern):
-        validate_settings(_cfg([override]), pm_robot.nv)
+        run_maneuver(_cfg([override, "sim.t_final=0.05"]))
 
 
 def test_infeasible_plan_is_an_error_naming_the_planner():

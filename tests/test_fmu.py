@@ -30,7 +30,7 @@ from freeflyer.model import codegen
 from freeflyer.scenarios.closed_loop import run_closed_loop
 from freeflyer.model.codegen import IntegrationError
 from freeflyer.scenarios.fmu_plant import FMUPlant
-from freeflyer.scenarios.maneuver import CONTROLLERS, build_scenario, controller_gains, run_maneuver
+from freeflyer.scenarios.maneuver import build_closed_loop, run_maneuver
 from freeflyer.model.rotations import np_quat_to_matrix
 from freeflyer.model.uncertainty import perturbed_description
 from freeflyer.pipelines.schema import register
@@ -308,9 +308,7 @@ def test_closed_loop_through_fmpy_equals_native(fmu_path, native_runs, controlle
     native, info = native_runs[controller_name]
     cfg = _cfg([f"controller={controller_name}"])
     plant = freeflyer.load_robot(cfg["robot"])
-    _, gains = controller_gains(cfg)
-    controller = CONTROLLERS[controller_name](plant, gains["kp"], gains["kd"], gains.get("ki"))
-    scenario = build_scenario(plant, cfg)
+    scenario, controller = build_closed_loop(cfg, plant)
     s = cfg["sim"]
     atol = inspect.signature(run_closed_loop).parameters["atol"].default  # what run_maneuver uses
     t_final = float(s["t_final"] if s.get("t_final") is not None else cfg["scenario"]["duration"])
@@ -335,9 +333,7 @@ def test_run_closed_loop_without_stepper_is_unchanged(robots):
     plant = robots["pm_planar_3arm"]
     runs = []
     for use_stepper in (False, True):
-        _, gains = controller_gains(cfg)
-        controller = CONTROLLERS["mb1"](plant, gains["kp"], gains["kd"], gains.get("ki"))
-        scenario = build_scenario(plant, cfg)
+        scenario, controller = build_closed_loop(cfg, plant)
         state = {"h": 0.0}
 
         def step(x, u, dt):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from freeflyer.control.free_floating import computed_joint_torques, jstar_fixed_base_gap
-from freeflyer.scenarios.maneuver import run_maneuver, validate_settings
+from freeflyer.scenarios.maneuver import run_maneuver
 from freeflyer.scenarios.rate_control import JointMotion, run_joint_motion, simulate_dynamic_joint_motion
 from run_config import CONF, compose_run
 
@@ -137,4 +137,4 @@ def test_damped_least_squares_is_recorded_near_singularity():
 
 def test_unknown_attitude_mode_names_key(uy_robot):
     with pytest.raises(ValueError, match=r"^controller\.attitude_mode: must be one of free, 3axis, 2axis"):
-        validate_settings(_cfg(["scenario=uy_capture", "controller.attitude_mode=roll"]), uy_robot.nv)
+        run_maneuver(_cfg(["scenario=uy_capture", "controller.attitude_mode=roll"]))

@@ -146,7 +146,10 @@ def expand_gains(gains, groups, key: str, allow_zero: bool = False) -> np.ndarra
                 if gains.get(g) is None:
                     raise ValueError(f"{key}.{g}: the scenario has {list(groups).count(g)} {g} output(s) on this "
                                      "robot; give their gain")
-                out[[k for k, h in enumerate(groups) if h == g]] = _gain_array(gains[g], f"{key}.{g}", 1)[0]
+                value = float(_gain_array(gains[g], f"{key}.{g}", 1)[0])
+                if not (value >= 0 if allow_zero else value > 0):
+                    raise ValueError(f"{key}.{g}: must be {'>= 0' if allow_zero else '> 0'} (got {value:g})")
+                out[[k for k, h in enumerate(groups) if h == g]] = value
             where = key
     elif isinstance(gains, (list, tuple, np.ndarray)):
         out, where = _gain_array(gains, key), key
@@ -157,7 +160,7 @@ def expand_gains(gains, groups, key: str, allow_zero: bool = False) -> np.ndarra
                          f"(got {out.size}); or give them per output group ({', '.join(dict.fromkeys(groups))})")
     bad = out < 0 if allow_zero else out <= 0
     if np.any(bad):
-        raise ValueError(f"{where}: must be {'>= 0' if allow_zero else '> 0'} (got {list(out)})")
+        raise ValueError(f"{where}: must be {'>= 0' if allow_zero else '> 0'} (got {[float(x) for x in out]})")
     return out
 
 

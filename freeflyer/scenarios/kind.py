@@ -107,8 +107,11 @@ class ScenarioKind(ABC):
         for this scenario, in words (``needs a planar robot (uy_3dof is spatial)``), else None."""
 
     def check_robot(self, description) -> None:
-        """ValueError ``robot 'x' cannot run scenario s: <missing>`` when :meth:`missing` says so."""
+        """ValueError ``robot 'x' cannot run scenario s: <missing>`` when :meth:`missing` says so
+        (or just the message when it starts with the ``scenario.<key>`` that does not fit the robot)."""
         why = self.missing(description)
+        if why and why.startswith("scenario."):  # a setting that does not fit this robot: the key first
+            raise ValueError(why)
         if why:
             raise ValueError(f"robot {description.name!r} cannot run scenario {self.scenario_name}: {why}")
 

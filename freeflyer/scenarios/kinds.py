@@ -66,7 +66,7 @@ def capture_roles(description, arm_joints: int, pointing_joints: int, arms=None,
             return f"scenario.arms: a capture uses two arms (got {list(arms)})"
         for name in arms:
             if name not in apps:
-                return f"scenario.arms: no appendage {name!r} ({description.name} has {appendage_summary(description)})"
+                return f"scenario.arms: unknown appendage {name!r} (robot {description.name} has {appendage_summary(description)})"
             if _joints(apps[name]) < arm_joints:
                 return f"scenario.arms: {name} has {_joints(apps[name])} joints; a capturing arm needs at least {arm_joints}"
     rest = [a for a in description.appendages if a.name not in arms]
@@ -244,7 +244,7 @@ class AttitudeSlew(ClosedLoopKind):
         for key, given, joints in (("arms", self.arms, 3), ("pointing", self.pointing, 2)):
             for name in given or ():
                 if name not in apps:
-                    return f"scenario.{key}: no appendage {name!r} ({description.name} has {appendage_summary(description)})"
+                    return f"scenario.{key}: unknown appendage {name!r} (robot {description.name} has {appendage_summary(description)})"
                 if _joints(apps[name]) != joints:
                     return f"scenario.{key}: {name} has {_joints(apps[name])} joints; scenario.{key} take {joints}"
         self.roles = (self.arms if self.arms is not None else tuple(n for n, a in apps.items() if _joints(a) == 3),

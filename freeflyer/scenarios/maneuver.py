@@ -19,7 +19,7 @@ from freeflyer.scenarios.kind import ScenarioKind, positive
 from freeflyer.scenarios.kinds import SLEW_TOLERANCE_RAD
 
 __all__ = ["MAX_STEPS", "SLEW_TOLERANCE_RAD", "scenario_kind", "controller_class", "validate_settings",
-           "task_tolerances", "run_maneuver"]
+           "build_closed_loop", "task_tolerances", "run_maneuver"]
 
 
 # A run longer than this many controller updates (or output samples for the rate-level U&Y
@@ -147,6 +147,20 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
 
     frame, info = kind.run(plant, model, make_controller, fmu_path=fmu_path)
     return frame, _with_task_outcome(info, frame, kind.task_tolerances(plant))
+
+
+def build_closed_loop(cfg: Mapping[str, Any], plant, model=None):
+    """(reference object, controller) of a torque-level run, as :func:`run_maneuver` builds them:
+    for stepping :func:`~freeflyer.scenarios.closed_loop.run_closed_loop` yourself (another plant,
+    another stepper). ``model``: the controller's model (default ``plant``)."""
+    from freeflyer.control.protocol import ControllerContext
+
+    kind, controller_cls = validate_settings(cfg, plant.description)
+    if kind.controller_level != "generalized_force":
+        raise ValueError(f"scenario: {kind.scenario_name!r} ({kind.name}) is not a closed-loop (torque-level) scenario")
+    scenario = kind.build(plant)
+    context = ControllerContext(kind.scenario_name, tuple(scenario.output_groups), 1.0 / float(cfg["sim"]["control_rate"]))
+    return scenario, controller_cls.from_config(plant if model is None else model, cfg["controller"], context)
 
 
 def task_tolerances(cfg: Mapping[str, Any], plant) -> dict[str, float]:
