@@ -16,11 +16,34 @@ _OUTPUT_DIR_KEYS = ("hydra.run.dir", "hydra.sweep.dir")
 _PLAIN_CHOICE = re.compile(r"^[\w.\-]+(,[\w.\-]+)*$")  # a choice or a sweep list, no function / glob
 
 
-def _group_choices(conf_dir: Path, group: str) -> list[str] | None:
-    folder = conf_dir / group
-    if not folder.is_dir():
+def _group_choices(conf_dirs: list[Path], group: str) -> dict[str, Path] | None:
+    """choice -> its YAML file, over the package's config folder and the user's search path
+    (the first folder holding a choice wins, as in Hydra); None when no folder has the group."""
+    folders = [d / group for d in conf_dirs if (d / group).is_dir()]
+    if not folders:
         return None
-    return sorted(p.stem for p in folder.glob("*.yaml"))
+    out: dict[str, Path] = {}
+    for folder in folders:
+        for f in sorted(folder.glob("*.yaml")):
+            out.setdefault(f.stem, f)
+    return dict(sorted(out.items()))
+
+
+def _search_dirs(args: list[str]) -> list[Path]:
+    """Config folders the command line adds: ``hydra.searchpath=[file://DIR,...]`` and
+    ``--config-dir DIR`` / ``-cd DIR`` (``pkg://`` entries are left to Hydra)."""
+    dirs = []
+    for i, arg in enumerate(args):
+        if arg.lstrip("+").startswith("hydra.searchpath="):
+            for item in arg.split("=", 1)[1].strip("[]").split(","):
+                item = item.strip().strip("'\"")
+                if item.startswith("file://"):
+                    dirs.append(Path(item[len("file://"):]).expanduser())
+        elif arg in ("--config-dir", "-cd") and i + 1 < len(args):
+            dirs.append(Path(args[i + 1]).expanduser())
+        elif arg.startswith("--config-dir="):
+            dirs.append(Path(arg.split("=", 1)[1]).expanduser())
+    return dirs
 
 
 def _is_empty(path: Path) -> bool:
@@ -46,12 +69,13 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
     """The one-line problem with ``args`` (Hydra command-line overrides), else None.
 
     Checked: ``group=choice`` (and sweeps ``group=a,b``) for every config group folder in
-    ``conf_dir`` (robot, controller, scenario, ...): the choice must name a YAML file there, and
+    ``conf_dir`` (robot, controller, scenario, ...) and in the folders of ``hydra.searchpath=[file://DIR]``
+    / ``--config-dir``: the choice must name a YAML file in one of them, and
     ``null`` is refused; ``hydra.run.dir`` / ``hydra.sweep.dir`` must not lie under a file.
     In a sweep (``-m``) unknown choices are left to the sweeper, which records each job it cannot
     compose as ``failed`` (with its overrides and the message) and runs the rest (README, Sweeps).
     Anything else is left to Hydra and the app."""
-    conf_dir = Path(conf_dir)
+    conf_dirs = [*_search_dirs(args), Path(conf_dir)]   # the user's first: they may shadow a package choice
     sweeping = any(a in ("-m", "--multirun") for a in args)
     for arg in args:
         if arg.startswith("-") or "=" not in arg:
@@ -65,7 +89,7 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
             continue
         if key.startswith("hydra") or "@" in key or "." in key:
             continue
-        options = _group_choices(conf_dir, key)
+        options = _group_choices(conf_dirs, key)
         if options is None:
             continue
         if value.strip().lower() in ("null", "none", "~", ""):
@@ -77,7 +101,10 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
                 break
             if name not in options:
                 return (f"{key}: unknown {key} {name!r} (conf/{key} has {', '.join(options)}); "
-                        f"pick one or add conf/{key}/{name}.yaml")
-            if _is_empty(conf_dir / key / f"{name}.yaml"):
-                return f"{key}={name}: conf/{key}/{name}.yaml is empty (a {key} config is a mapping of its keys)"
+                        f"pick one or add conf/{key}/{name}.yaml (or {key}/{name}.yaml in a folder of "
+                        f"hydra.searchpath=[file://DIR])")
+            if _is_empty(options[name]):
+                where = (f"conf/{key}/{name}.yaml" if options[name].parent.parent == Path(conf_dir)
+                         else str(options[name]))
+                return f"{key}={name}: {where} is empty (a {key} config is a mapping of its keys)"
     return None
