@@ -122,14 +122,12 @@ def parameter_fields() -> tuple[tuple[str, tuple[str, ...], pa.DataType], ...]:
             tp = hints[f.name]
             if path == () and f.name in NOT_PARAMETERS + ("robot",):
                 continue
-            if f.name.startswith("_"):   # _target_: the class; the run's name columns say which
-                continue
             if dataclasses.is_dataclass(tp):
                 walk(tp, path + (f.name,))
                 continue
             at = _arrow_type(tp)
-            if at is not None:
-                out.append(("_".join(path + (f.name,)), path + (f.name,), at))
+            if at is not None:   # _target_ -> controller_target, scenario_target (the class's dotted path)
+                out.append(("_".join(path + (f.name.strip("_"),)), path + (f.name,), at))
 
     walk(RunConf, ())
     return tuple(out)
