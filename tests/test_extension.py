@@ -63,6 +63,38 @@ appendages:
 home: {cm_position: [0.0, 0.0, 0.0], attitude_rpy_deg: [0.0, 0.0, 0.0]}
 """
 
+# A spatial servicer with two 6-joint arms (turret yaw, shoulder and elbow pitch, wrist roll-pitch-roll)
+# and no antenna: 18 DOF.
+TWO_SIX_DOF_SPATIAL = """
+name: sixdof
+planar: false
+spacecraft: {name: bus, mass: 50.0, inertia: [8.0, 9.0, 10.0], max_force: [20.0, 20.0, 20.0], max_torque: [10.0, 10.0, 10.0]}
+appendages:
+  - name: port
+    r0: [0.5, 0.0, 0.0]
+    mount_rpy_deg: [0.0, 0.0, 0.0]
+    end_effector: port_ee
+    links:
+      - {name: port_l1, joint: port_j1, mass: 1.0, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [0.0, 0.0, 1.0], max_torque: 7.0, home_deg: 45}
+      - {name: port_l2, joint: port_j2, mass: 4.0, inertia: [0.05, 0.5, 0.5], l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 7.0, home_deg: -30.0}
+      - {name: port_l3, joint: port_j3, mass: 3.0, inertia: [0.025, 0.25, 0.25], l: [-0.4, 0.0, 0.0], r: [0.4, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 5.0, home_deg: 90.0}
+      - {name: port_l4, joint: port_j4, mass: 0.5, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      - {name: port_l5, joint: port_j5, mass: 0.5, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: 20.0}
+      - {name: port_l6, joint: port_j6, mass: 0.3, inertia: [0.001, 0.001, 0.001], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+  - name: starboard
+    r0: [-0.5, 0.0, 0.0]
+    mount_rpy_deg: [0.0, 0.0, 180.0]
+    end_effector: starboard_ee
+    links:
+      - {name: starboard_l1, joint: starboard_j1, mass: 1.0, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [0.0, 0.0, 1.0], max_torque: 7.0, home_deg: -45}
+      - {name: starboard_l2, joint: starboard_j2, mass: 4.0, inertia: [0.05, 0.5, 0.5], l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 7.0, home_deg: -30.0}
+      - {name: starboard_l3, joint: starboard_j3, mass: 3.0, inertia: [0.025, 0.25, 0.25], l: [-0.4, 0.0, 0.0], r: [0.4, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 5.0, home_deg: 90.0}
+      - {name: starboard_l4, joint: starboard_j4, mass: 0.5, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      - {name: starboard_l5, joint: starboard_j5, mass: 0.5, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: 20.0}
+      - {name: starboard_l6, joint: starboard_j6, mass: 0.3, inertia: [0.001, 0.001, 0.001], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+home: {cm_position: [0.0, 0.0, 0.0], attitude_rpy_deg: [0.0, 0.0, -30.0]}
+"""
+
 # A user controller module: MB1 unchanged in mode "ok" (so its samples must equal mb1's: the same
 # code path), a documented ControllerFailure, a crash, and a non-finite command.
 USER_CONTROLLER = '''
@@ -277,3 +309,25 @@ def test_uy_scenarios_on_a_one_arm_spatial_robot(scenario):
         assert frame.base_rotation.max() < 1e-6
     # U&Y §III: free floating, no external force: the linear momentum stays zero
     assert np.abs(frame[["p_x", "p_y", "p_z"]].to_numpy()).max() < 1e-6
+
+
+def test_pm_spatial_capture_on_a_robot_with_two_6_joint_arms():
+    """Position capture with 6-joint arms: the hand placed by the first three joints, the wrist
+    held at home (the square output Jacobian of Eq. 21 without orientation control); both hands
+    end on their grasp points of the tumbling target."""
+    cfg = compose_run(["scenario=pm_spatial_capture", "controller=mb1", "sim.t_final=12"])
+    cfg["robot"] = _robot(TWO_SIX_DOF_SPATIAL)
+    kind, _ = validate_settings(cfg)
+    assert kind.roles == (("port", "starboard"), (), ())
+    frame, info = run_maneuver(cfg)
+    assert info["status"] == "ok", info["message"]
+    assert set(info["capture_start"]) == {"port", "starboard"} and min(info["capture_start"].values()) < 11.5
+    capture = frame[frame.phase == "capture"]
+    assert len(capture) > 5
+    # wrist joints held at home through the capture (joint-space rows of the selection)
+    for arm in ("port", "starboard"):
+        for j in (4, 5, 6):
+            col = f"q_{arm}_j{j}"
+            assert np.abs(capture[col] - frame[col].iloc[0]).max() < 1e-2, col
+    # 1e-3 m: the hands follow their quintics to the grasp points (MB1 with the exact model)
+    assert capture[["ee_pos_err_port_ee", "ee_pos_err_starboard_ee"]].to_numpy().max() < 1e-3
