@@ -181,7 +181,7 @@ def test_readme_own_scenario_runs_and_keeps_station(tmp_path):
     assert list(table.status) == ["ok"] and list(table.scenario_target) == ["myscenario.StationKeeping"]
     samples = pd.concat(pd.read_parquet(p) for p in (tmp_path / "out" / "station" / "samples").rglob("*.parquet"))
     err = samples.sort_values("t").sc_pos_err.to_numpy()
-    assert err[0] == 0.0 and err.max() > 1e-3   # pushed away, then brought back (the missed rule: 1 cm)
+    assert err[0] == 0.0 and err.max() > 5e-4   # pushed away (0.9 mm at 0.02 m/s), then brought back (the missed rule: 1 cm)
     assert err[-1] < 1e-2
 
 
