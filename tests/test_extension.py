@@ -106,7 +106,7 @@ from freeflyer.control.protocol import ControllerFailure, check_params
 class Probe(MB1Controller):
     @classmethod
     def from_config(cls, model, config, context):
-        params = check_params(config["params"], {"mode": "ok | fail | crash | nan"})
+        params = check_params(config["params"], {"mode": "ok | fail | crash | nonfinite"})
         ctrl = super().from_config(model, {**config, "params": {}}, context)
         ctrl.mode = params.get("mode", "ok")
         return ctrl
@@ -117,7 +117,7 @@ class Probe(MB1Controller):
             raise ControllerFailure("probe gave up")
         if t >= 0.2 and self.mode == "crash":
             raise KeyError("probe bug")
-        if t >= 0.2 and self.mode == "nan":
+        if t >= 0.2 and self.mode == "nonfinite":
             Q = Q * np.nan
         return Q, e
 '''
@@ -191,7 +191,7 @@ def test_user_controller_statuses_in_a_sweep_match_the_builtins(tmp_path):
     built-ins' (closed_loop.py); a _target_ that does not import is recorded failed; and the user's
     MB1 subclass gives exactly mb1's samples: it runs through the same code path."""
     conf = _user_folder(tmp_path)
-    done = _freeflyer(["run", "-m", "controller=probe", "controller.params.mode=ok,fail,crash,nan",
+    done = _freeflyer(["run", "-m", "controller=probe", "controller.params.mode=ok,fail,crash,nonfinite",
                        f"hydra.searchpath=[file://{conf}]", "sim.t_final=0.5", "hydra.sweep.dir=sw"], tmp_path)
     assert done.returncode == 1, done.stderr[-2000:]   # not every run ended ok
     table = load_run_table(tmp_path / "sw")
@@ -199,10 +199,10 @@ def test_user_controller_statuses_in_a_sweep_match_the_builtins(tmp_path):
     for _, row in table.iterrows():
         mode = yaml.safe_load(row.config)["controller"]["params"]["mode"]
         status[mode] = (row.status, row.message)
-    assert {m: s for m, (s, _) in status.items()} == {"ok": "ok", "fail": "failed", "crash": "error", "nan": "failed"}
+    assert {m: s for m, (s, _) in status.items()} == {"ok": "ok", "fail": "failed", "crash": "error", "nonfinite": "failed"}
     assert "probe gave up" in status["fail"][1]
     assert "KeyError" in status["crash"][1] and "probe bug" in status["crash"][1]
-    assert "not finite" in status["nan"][1]
+    assert "not finite" in status["nonfinite"][1]
 
     ok_run = table[table.status == "ok"].run.iloc[0]
     user = pd.concat(pd.read_parquet(p) for p in (tmp_path / "sw" / "samples").rglob(f"{ok_run}.parquet"))
