@@ -248,9 +248,8 @@ def _robot(text):
      "of at least 3 joints to capture with (onearm has manip (3 joints))"),
     ("uy_deploy", "pm_planar_3arm", "robot 'pm_planar_3arm' cannot run scenario uy_deploy: needs a spatial robot "
      "(pm_planar_3arm is planar)"),
-    ("uy_cyclic", "pm_spatial_2arm", "robot 'pm_spatial_2arm' cannot run scenario uy_cyclic: needs 3 joints, one per "
-     "angle of scenario.waypoints_deg (pm_spatial_2arm has 8: arm1 (3 joints), arm2 (3 joints), antenna (2 joints)); "
-     "give waypoints for its joints"),
+    ("uy_cyclic", "pm_spatial_2arm", "scenario.waypoints_deg[0]: needs 8 joint angles (deg), one per joint of robot "
+     "pm_spatial_2arm (arm1 (3 joints), arm2 (3 joints), antenna (2 joints)) (got 3: [0.0, -90.0, 90.0])"),
     ("uy_capture", "pm_spatial_2arm", "robot 'pm_spatial_2arm' cannot run scenario uy_capture: needs one arm of 3 "
      "joints and no other appendage (RMRC inverts the 3 x 3 generalized Jacobian; pm_spatial_2arm has arm1 "
      "(3 joints), arm2 (3 joints), antenna (2 joints))"),

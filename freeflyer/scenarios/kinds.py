@@ -9,7 +9,7 @@
                            braked while the hand is positioned); an antenna of 2 joints
                            keeps its boresight, others are braked
 :class:`AttitudeSlew`      spatial; tracked arms of 3 joints, pointing appendages of 2         generalized_force
-:class:`JointMotion`       spatial; as many joints as ``scenario.waypoints_deg`` gives angles  joint_rate
+:class:`JointMotion`       spatial; ``scenario.waypoints_deg`` gives one angle per joint      joint_rate
 :class:`StraightLine`      spatial; one appendage of 3 joints (RMRC inverts the 3 x 3 J*)     joint_rate
 =========================  ==================================================================  ==================
 
@@ -288,10 +288,10 @@ class JointMotion(RateKind):
     def missing(self, description) -> str | None:
         if description.planar:
             return f"needs a spatial robot ({description.name} is planar)"
-        n = len(self.settings["waypoints_deg"][0])
-        if description.n_joints != n:
-            return (f"needs {n} joints, one per angle of scenario.waypoints_deg ({description.name} has "
-                    f"{description.n_joints}: {appendage_summary(description)}); give waypoints for its joints")
+        for i, w in enumerate(self.settings["waypoints_deg"]):
+            if len(w) != description.n_joints:   # the waypoints are the robot's joint angles
+                return (f"scenario.waypoints_deg[{i}]: needs {description.n_joints} joint angles (deg), one per "
+                        f"joint of robot {description.name} ({appendage_summary(description)}) (got {len(w)}: {list(w)})")
         return None
 
     def simulate(self, plant, controller, t_final, output_dt):
@@ -330,7 +330,8 @@ class StraightLine(RateKind):
                     f"Jacobian; {description.name} has {appendage_summary(description)})")
         given = self.settings.get("initial_joints_deg")
         if given is not None and len(given) != description.n_joints:
-            return f"scenario.initial_joints_deg: needs {description.n_joints} joint angles (deg) (got {len(given)})"
+            return (f"scenario.initial_joints_deg: needs {description.n_joints} joint angles (deg) "
+                    f"(got {len(given)}: {list(given)})")
         return None
 
     def simulate(self, plant, controller, t_final, output_dt):
