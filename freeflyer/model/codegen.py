@@ -21,7 +21,9 @@ compiled in parallel at ``-O1``, which keeps gcc's time and memory bounded as th
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import fcntl
 import hashlib
 import json
 import logging
@@ -36,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["generate_source", "build_library", "load_library", "CompiledFunction", "CompiledIntegrator",
+__all__ = ["generate_source", "build_library", "build_lock", "load_library", "CompiledFunction", "CompiledIntegrator",
            "find_compiler", "find_c_compiler", "CompilerError", "cache_dir", "IntegrationError",
            "verified", "record_artifact"]
 
@@ -321,6 +323,27 @@ def load_library(prefix: str, key: str) -> dict | None:
         for p in (lib_path, lib_path.with_name(lib_path.name + ".json")):
             p.unlink(missing_ok=True)
         return None
+
+
+@contextlib.contextmanager
+def build_lock(prefix: str, key: str):
+    """Held while one process builds the library of ``(prefix, key)``: a second process (another
+    pytest-xdist worker, another sweep worker, another SLURM task on the shared cache) that misses
+    the same library waits here and then finds it built, instead of deriving and compiling it
+    again. An exclusive ``flock`` on a hidden ``.<library>.lock`` beside the library; released by
+    the kernel if the holder dies. Where the cache cannot hold a lock file (read-only), no lock."""
+    lib_path = _library_paths(prefix, key)
+    try:
+        lib_path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(lib_path.with_name(f".{lib_path.name}.lock"), os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock
 
 
 def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | None = None) -> dict:

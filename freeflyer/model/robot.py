@@ -508,14 +508,21 @@ def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
         if raw is not None:
             entry = _ModelCode(desc, raw, "compiled")
         else:
-            try:
-                compiler = codegen.find_compiler()
-                symbolic = derive_functions(desc)
-                entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler), "compiled", symbolic)
-            except codegen.CompilerError as exc:
-                if backend == "compiled":
-                    raise codegen.CompilerError(f"backend='compiled': {exc}") from None
-                _LOG.warning("%s -- evaluating %s with the CasADi interpreter instead (slower)", exc, desc.name)
+            with codegen.build_lock(prefix, key[0]):
+                raw = codegen.load_library(prefix, key[0])  # built meanwhile by the lock's holder?
+                if raw is not None:
+                    entry = _ModelCode(desc, raw, "compiled")
+                else:
+                    try:
+                        compiler = codegen.find_compiler()
+                        symbolic = derive_functions(desc)
+                        entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler),
+                                           "compiled", symbolic)
+                    except codegen.CompilerError as exc:
+                        if backend == "compiled":
+                            raise codegen.CompilerError(f"backend='compiled': {exc}") from None
+                        _LOG.warning("%s -- evaluating %s with the CasADi interpreter instead (slower)", exc,
+                                     desc.name)
     if entry is None:
         symbolic = derive_functions(desc)
         entry = _ModelCode(desc, {k: _CasadiCall(f) for k, f in symbolic.items()}, "casadi", symbolic)
