@@ -188,4 +188,6 @@ def test_misaligned_grasp_turns_the_final_attitude(pm_robot):
 
 def _build(plant, cfg):
     """The scenario's reference object on ``plant``, through its ``scenario._target_`` (as run_maneuver)."""
+    from freeflyer.scenarios.maneuver import scenario_kind
+
     return scenario_kind(cfg).build(plant)
