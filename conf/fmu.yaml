@@ -1,4 +1,4 @@
-# python -m pipelines.fmu robot=<name> fmu.version=<2|3> fmu.out=PATH.fmu
+# freeflyer fmu robot=<name> fmu.version=<2|3> fmu.out=PATH.fmu
 # Builds the plant as a co-simulation FMU from the generated model C (fmu/README.md).
 defaults:
   - robot: pm_planar_3arm   # conf/robot/<name>.yaml, as in the run pipeline

@@ -1,4 +1,4 @@
-# The main job: python -m pipelines.paper
+# The main job: freeflyer paper
 # Runs every scenario of both papers and the uncertainty study on the built-in robots, then the
 # report, into reports/paper/. Runs are skipped when their results are complete (resume).
 out_dir: reports/paper

@@ -1,4 +1,4 @@
-# python -m pipelines.report results=DIR out=OUTDIR
+# freeflyer report results=DIR out=OUTDIR
 # DIR: a results directory (a sweep's Hive-style run tree, with table1.json, jstar_convergence.json,
 # selfcheck.json beside the runs when the main job made them); OUTDIR: where index.html, report.md,
 # claims.json and figures/ go.

@@ -1,5 +1,5 @@
-# python -m pipelines.run scenario=<name> controller=<mb1|mb2|tj|rmrc> [planner.* uncertainty.* sim.*]
-# Sweeps: python -m pipelines.run -m controller=mb1,tj uncertainty.level=0,0.1 uncertainty.seed='range(10)'
+# freeflyer run scenario=<name> controller=<mb1|mb2|tj|rmrc> [planner.* uncertainty.* sim.*]
+# Sweeps: freeflyer run -m controller=mb1,tj uncertainty.level=0,0.1 uncertainty.seed='range(10)'
 # Records: <results>/runs/... (one row per run) and <results>/samples/... (README "Results dataset").
 defaults:
   - run_schema          # structured-config schema (pipelines/schema.py): typos and wrong types are rejected
@@ -23,6 +23,10 @@ hydra:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}       # the results folder of a sweep
     subdir: .hydra/job     # every job's Hydra working folder (nothing is written there): hidden from readers
   output_subdir: null   # the run record keeps the resolved config and the overrides
+  hydra_logging:
+    root:
+      level: WARNING      # no "Launching jobs" / "#k : overrides" line per job: the sweeper prints a summary
+                          # and a progress line (freeflyer -v run ... shows them again)
   callbacks:
     progress:
       _target_: freeflyer.pipelines.sweep.SweepProgress

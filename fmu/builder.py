@@ -188,12 +188,9 @@ class FMUPackage:
 
 
 def _tool_version() -> str:
-    try:
-        from importlib.metadata import version
+    from freeflyer._version import __version__  # the one version source, also in a plain checkout
 
-        return version("freeflyer")
-    except Exception:  # noqa: BLE001 -- not installed as a distribution (source checkout)
-        return "0+unknown"
+    return __version__
 
 
 def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float = 1e-12) -> FMUPackage:

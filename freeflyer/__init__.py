@@ -2,11 +2,42 @@
 
 Implements Papadopoulos & Moosavian (barycentric-vector dynamics, MB1/MB2/TJ
 control, chase and capture) and Umetani & Yoshida (generalized Jacobian, RMRC).
+
+The names below are imported on first use (PEP 562), so ``import freeflyer`` loads neither
+CasADi nor pandas: ``freeflyer.load_robot`` pulls in the model, ``freeflyer.load_results`` the
+results dataset (pandas, pyarrow).
 """
-from freeflyer.model.description import RobotDescription, load_description, parse_robot
-from freeflyer.results.dataset import load_results, load_run_table, results_dataset
-from freeflyer.model.robot import Robot, builtin_robot_names, load_robot
+from __future__ import annotations
+
+import importlib
+
+from freeflyer._version import __version__
+
+# public name -> the module that defines it (imported when the name is first used)
+_LAZY = {
+    "Robot": "freeflyer.model.robot",
+    "load_robot": "freeflyer.model.robot",
+    "builtin_robot_names": "freeflyer.model.robot",
+    "RobotDescription": "freeflyer.model.description",
+    "load_description": "freeflyer.model.description",
+    "parse_robot": "freeflyer.model.description",
+    "load_results": "freeflyer.results.dataset",
+    "load_run_table": "freeflyer.results.dataset",
+    "results_dataset": "freeflyer.results.dataset",
+}
 
 __all__ = ["Robot", "RobotDescription", "load_robot", "load_description", "parse_robot", "builtin_robot_names",
-           "load_results", "load_run_table", "results_dataset"]
-__version__ = "0.1.0"
+           "load_results", "load_run_table", "results_dataset", "__version__"]
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'freeflyer' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later lookups skip this hook
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

@@ -16,11 +16,19 @@ import sys
 SUBCOMMANDS = {"run": "one maneuver or a sweep (-m)", "paper": "the main job: both papers and the report",
                "report": "the report of a results folder", "fmu": "the plant as an FMU"}
 _COMPLETION_FLAGS = ("-sc", "--shell-completion")
+# Global flags, before the sub-command, turned into Hydra overrides of the job's and Hydra's own
+# logging (every sub-command logs through Python logging; the result line stays on stdout).
+VERBOSITY_OVERRIDES = {
+    "quiet": ["hydra.job_logging.root.level=WARNING", "hydra.hydra_logging.root.level=WARNING"],
+    "verbose": ["hydra.verbose=freeflyer", "hydra.hydra_logging.root.level=INFO"],
+}
+_VERBOSITY_FLAGS = {"-q": "quiet", "--quiet": "quiet", "-v": "verbose", "--verbose": "verbose"}
 
 
 def _usage() -> str:
     lines = [f"  {name:7s} {what}" for name, what in SUBCOMMANDS.items()]
-    return ("usage: freeflyer <command> [overrides] (--help after a command: its options; "
+    return ("usage: freeflyer [--version] [-q | -v] <command> [overrides] (-q: warnings and results only, "
+            "-v: debug messages; --help after a command: its options; "
             "eval \"$(freeflyer run -sc install=bash)\": tab completion)\n" + "\n".join(lines))
 
 
@@ -60,12 +68,20 @@ def main(argv: list[str] | None = None) -> None:
     """Console entry point ``freeflyer``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     program = sys.argv[0]
+    verbosity = None
+    while argv and argv[0] in _VERBOSITY_FLAGS:
+        verbosity = _VERBOSITY_FLAGS[argv.pop(0)]  # the last one given wins
     if argv and argv[0] in _COMPLETION_FLAGS:
         command = _completion_target(argv[1:])
         if command is None:
             return
     elif argv and argv[0] in SUBCOMMANDS:
         command = argv.pop(0)
+    elif argv and argv[0] in ("-V", "--version"):
+        from freeflyer._version import version_line
+
+        print(version_line())
+        return
     else:
         asked = bool(argv) and argv[0] in ("-h", "--help")
         if asked or not argv:
@@ -82,6 +98,8 @@ def main(argv: list[str] | None = None) -> None:
         # argparse's usage lines then read "freeflyer run ..."; completion keeps the program
         # itself (Hydra names the command to register after basename(argv[0])).
         program = f"{os.path.basename(program)} {command}"
+    if verbosity and not any(a in _COMPLETION_FLAGS for a in argv):
+        argv += VERBOSITY_OVERRIDES[verbosity]
     sys.argv = [program, *argv]
     importlib.import_module(f"freeflyer.pipelines.{command}").main()
 

@@ -1,6 +1,6 @@
 # @package _global_
 # Monte-Carlo model-uncertainty study (beyond P&M, which shows one perturbed model):
-#   python -m pipelines.run -m +experiment=uncertainty_study hydra.sweep.dir=DIR
+#   freeflyer run -m +experiment=uncertainty_study hydra.sweep.dir=DIR
 # Every mass and inertia of the controller's model scaled by U[1-p, 1+p]; the plant is exact.
 defaults:
   - override /scenario: pm_capture

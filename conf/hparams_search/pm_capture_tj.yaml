@@ -2,7 +2,7 @@
 # Optuna study of the TJ gains (P&M Eq. 28; §IV.2 gives them as heuristic) on pm_capture with the
 # paper's 10 % model error (Figs. 4-7's setting, our seed 0). Minimises the run's peak end-effector
 # error (run-table column peak_ee_err: max over the arms' tips and the antenna, m).
-#   python -m pipelines.run -m hydra/sweeper=optuna +hparams_search=pm_capture_tj hydra.sweep.dir=DIR [hydra.sweeper.n_trials=N]
+#   freeflyer run -m hydra/sweeper=optuna +hparams_search=pm_capture_tj hydra.sweep.dir=DIR [hydra.sweeper.n_trials=N]
 # (hydra/sweeper=optuna on the command line: conf/run.yaml's choice of the freeflyer sweeper takes
 # precedence over an override in this file)
 # Needs the optional extra: pip install -e ".[optuna]". README "Tuning gains" has what it found.

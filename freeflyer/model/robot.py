@@ -21,7 +21,16 @@ from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np
 
 __all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
 
-BUILTIN_ROBOT_DIR = Path(__file__).resolve().parents[1] / "robots"
+def _builtin_robot_dir() -> Path:
+    """The one copy of the built-in robot YAMLs, the config group ``robot``: freeflyer/conf/robot
+    in a wheel install (conf/ ships as the sub-package freeflyer.conf), repo/conf/robot in a
+    checkout and an editable install."""
+    package = Path(__file__).resolve().parents[1]
+    installed = package / "conf" / "robot"
+    return installed if installed.is_dir() else package.parent / "conf" / "robot"
+
+
+BUILTIN_ROBOT_DIR = _builtin_robot_dir()
 
 
 def builtin_robot_names() -> list[str]:

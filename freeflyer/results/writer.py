@@ -4,7 +4,6 @@ from __future__ import annotations
 import functools
 import json
 import os
-import subprocess
 import tempfile
 from importlib import metadata
 from pathlib import Path
@@ -22,11 +21,9 @@ _PACKAGES = ("freeflyer", "numpy", "scipy", "casadi", "pandas", "pyarrow", "hydr
 @functools.lru_cache(maxsize=1)
 def provenance() -> dict[str, str]:
     """Git commit (if any) and package versions (read once per process)."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        commit = "unknown"
+    from freeflyer._version import git_commit
+
+    commit = git_commit()  # the checkout's HEAD, or the commit a wheel was built from
     versions = {}
     for pkg in _PACKAGES:
         try:

@@ -10,7 +10,7 @@ from freeflyer.model.codegen import IntegrationError
 from freeflyer.control.common import ControlError, allocate, saturate, state_in_model
 from freeflyer.planning.chase import PlanningError
 
-__all__ = ["ClosedLoopResult", "run_closed_loop"]
+__all__ = ["ClosedLoopResult", "run_closed_loop", "saturation_summary"]
 
 _LOG = logging.getLogger("freeflyer.control")
 _DIVERGED_SPEED = 1e3  # |v| beyond this (m/s or rad/s) is not a maneuver any more
@@ -59,6 +59,8 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     result = ClosedLoopResult(saturation_counts={n: 0 for n in names})
     model = controller.model
     h = 0.0
+    first_saturation = None  # (t, actuator) of the first clipped command: the one log line names it
+    saturated_steps = 0
     for k in range(n_steps + 1):
         t = k * control_dt
         q, v = x[:nq], x[nq:]
@@ -81,9 +83,11 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
         except FloatingPointError as exc:
             result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break
+        if clipped.any():
+            saturated_steps += 1
+            if first_saturation is None:
+                first_saturation = (t, names[int(np.argmax(clipped))])
         for name, c in zip(names, clipped):
-            if c and result.saturation_counts[name] == 0:
-                _LOG.info("t = %.3f s: actuator %s saturated at its limit", t, name)
             result.saturation_counts[name] += int(c)
         if k % every == 0:
             row = {"t": t, "phase": phase}
@@ -104,4 +108,25 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break
         result.n_control_steps = k + 1
+    summary = saturation_summary(result.saturation_counts, saturated_steps, first_saturation)
+    if summary:
+        _LOG.info(summary)
     return result
+
+
+def saturation_summary(counts: dict[str, int], saturated_steps: int,
+                       first: tuple[float, str] | None) -> str | None:
+    """One line for a run's actuator saturation (None when nothing saturated): how many control
+    steps clipped a command, per actuator, and the first occurrence — instead of a line per step.
+
+    Parameters
+    ----------
+    counts : actuator name -> control steps at which that actuator was clipped
+    saturated_steps : control steps at which any actuator was clipped
+    first : (t in s, actuator name) of the first clipped command
+    """
+    if not saturated_steps or first is None:
+        return None
+    per_actuator = ", ".join(f"{name} {n}" for name, n in counts.items() if n)
+    return (f"actuators saturated at {saturated_steps} control step(s) ({per_actuator}); "
+            f"first at t = {first[0]:.3f} s: {first[1]}")

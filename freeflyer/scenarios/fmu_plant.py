@@ -3,7 +3,7 @@
 >>> plant_fmu = FMUPlant("pm_planar_3arm.fmu", rtol=1e-10, atol=1e-11)      # doctest: +SKIP
 >>> result = run_closed_loop(robot, controller, scenario, ..., stepper=plant_fmu.step)  # doctest: +SKIP
 
-The FMU (built by ``python -m pipelines.fmu``) holds the state: :meth:`FMUPlant.step` sets the
+The FMU (built by ``freeflyer fmu``) holds the state: :meth:`FMUPlant.step` sets the
 inputs, calls doStep over ``dt`` and returns the new ``x = (q, v)`` read from its ``q_*``/``v_*``
 outputs.  The first step initializes the FMU at the ``x`` it is given; a later ``x`` that differs
 from the state the FMU returned restarts it there (reset, new initial state, same time).

@@ -287,7 +287,7 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
     fmu_plant = None
     if s["plant"] == "fmu":
         if fmu_path is None:
-            raise ValueError("sim.plant: fmu needs an FMU (python -m pipelines.run builds it; from Python pass fmu_path=)")
+            raise ValueError("sim.plant: fmu needs an FMU (freeflyer run builds it; from Python pass fmu_path=)")
         from freeflyer.scenarios.fmu_plant import FMUPlant
 
         fmu_plant = FMUPlant(fmu_path, rtol=float(s["rtol"]), atol=1e-11)  # run_closed_loop's default atol

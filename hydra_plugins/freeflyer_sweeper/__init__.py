@@ -43,6 +43,10 @@ class FreeflyerSweeper(BasicSweeper):
         OmegaConf.save(self.config, root / HIDDEN_DIR / "multirun.yaml")
 
         plans = sw.plan_jobs(self.hydra_context.config_loader, self.config, jobs, root)
+        from freeflyer.pipelines.sweep_warnings import seed_sweep_warnings
+
+        for warning in seed_sweep_warnings([p.cfg for p in plans]):
+            log.warning(warning)
         pending = [p for p in plans if p.state == "pending"]
         n_invalid = sum(p.state == "invalid" for p in plans)
         n_complete = sum(p.state == "complete" for p in plans)
