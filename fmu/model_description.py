@@ -4,19 +4,19 @@ One table of variables (:func:`model_variables`) serves both FMI versions and th
 (``ff_model_config.h``, :func:`config_header`): value references are shared, and a variable's
 value reference is its position in the table (FMI 2 ``index`` = value reference + 1).
 
-Variables
----------
-``time``                              independent variable, s
-``u_<actuator>``                      inputs, N or N.m (thrusters in the spacecraft frame, joints)
-``q_<coordinate>``, ``v_<velocity>``  state outputs, the Parquet column names of the simulator
-``r0_x..z``, ``T0_11..33``            spacecraft CM position (inertial) and attitude T0 (spacecraft -> inertial)
-``r_<ee>_x..z``                       end-effector positions, inertial
-``P_x..z``, ``L_x..z``                linear momentum, angular momentum about the system CM, inertial
-``q0_*``, ``v0_*``                    initial state (fixed parameters; start = home configuration, at rest)
-``m_<body>``, ``I<ab>_<body>``        masses and inertias about each body's CM, body frame (fixed parameters);
-                                      entries the model does not depend on (e.g. Ixx of a planar robot)
-                                      are constants
-``rtol``, ``atol``, ``h_max``, ``max_steps``  the Dormand-Prince 5(4) integrator inside doStep (tunable)
+Variables::
+
+    time                                    independent variable, s
+    u_<actuator>                            inputs, N or N.m (thrusters in the spacecraft frame, joints)
+    q_<coordinate>, v_<velocity>            state outputs, the Parquet column names of the simulator
+    r0_x..z, T0_11..33                      spacecraft CM position (inertial) and attitude T0 (spacecraft -> inertial)
+    r_<ee>_x..z                             end-effector positions, inertial
+    P_x..z, L_x..z                          linear momentum, angular momentum about the system CM, inertial
+    q0_*, v0_*                              initial state (fixed parameters; start = home configuration, at rest)
+    m_<body>, I<ab>_<body>                  masses and inertias about each body's CM, body frame (fixed parameters);
+                                            entries the model does not depend on (e.g. Ixx of a planar robot)
+                                            are constants
+    rtol, atol, h_max, max_steps            the Dormand-Prince 5(4) integrator inside doStep (tunable)
 """
 from __future__ import annotations
 

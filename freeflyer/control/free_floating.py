@@ -126,6 +126,9 @@ def two_axis_rates(robot, q, ee, P_dot_des, P_err, gain, *, L0=None, P0=None, dl
         [J_M    J_S e_f   0 ] [theta_dot ]   [P_dot - P_dot_0]
         [I_M    I_S e_f   E ] [omega_f   ] = [L0             ],  E = the held axes' unit columns
                               [L_c_held  ]
+
+    solved exactly (the system is square); FreeFloatingError when |det| is below
+    ``min_manipulability``.
     """
     rows = slice(0, 3)
     J_S, J_M = robot.extended_jacobian(q, ee)

@@ -4,17 +4,17 @@ A robot is a spacecraft (body 0) carrying ``n`` appendages, each a chain of
 1-DOF revolute links (Papadopoulos & Moosavian, Fig. 1).  Vector conventions,
 the reading of P&M Appendix A that makes Eq. (3)-(4) hold:
 
-==========  ===========================================================  ======  ===========
-key         meaning                                                      unit    frame
-==========  ===========================================================  ======  ===========
-``mass``    body mass m_i                                                kg      --
-``inertia`` inertia tensor I_i about the body CM                         kg m^2  body
-``r0``      r_0^(m): spacecraft CM -> joint 1 of appendage m             m       spacecraft
-``l``       l_i^(m): link CM -> its inboard joint i                      m       link i
-``r``       r_i^(m): link CM -> outboard joint i+1 (last link: the EE)   m       link i
-``axis``    joint axis (unit after normalisation)                        --      link i
-``twist``   rotation about the parent frame's x axis before the joint    rad     parent
-==========  ===========================================================  ======  ===========
+===========  ===========================================================  ======  ===========
+key          meaning                                                      unit    frame
+===========  ===========================================================  ======  ===========
+``mass``     body mass m_i                                                kg      --
+``inertia``  inertia tensor I_i about the body CM                         kg m^2  body
+``r0``       r_0^(m): spacecraft CM -> joint 1 of appendage m             m       spacecraft
+``l``        l_i^(m): link CM -> its inboard joint i                      m       link i
+``r``        r_i^(m): link CM -> outboard joint i+1 (last link: the EE)   m       link i
+``axis``     joint axis (unit after normalisation)                        --      link i
+``twist``    rotation about the parent frame's x axis before the joint    rad     parent
+===========  ===========================================================  ======  ===========
 
 The frame of link i has its origin at joint i; its orientation relative to the
 parent frame is ``Rx(twist_i) @ Rot(axis_i, theta_i)`` (for link 1 the parent
@@ -34,6 +34,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from freeflyer.model.description_keys import ROBOT_KEYS
+
 __all__ = [
     "Spacecraft",
     "Link",
@@ -44,16 +46,10 @@ __all__ = [
 
 _INERTIA_REL_TOL = 1e-12
 
-# The keys each mapping may hold; anything else is a typo (``home_dge``) and is refused with the
-# nearest valid key, since a silently ignored key runs a different robot than the file says.
-_KEYS = {
-    "<root>": ("name", "planar", "spacecraft", "appendages", "home"),
-    "spacecraft": ("name", "mass", "inertia", "max_force", "max_torque"),
-    "appendage": ("name", "r0", "mount_rpy_deg", "end_effector", "links"),
-    "link": ("name", "joint", "mass", "inertia", "l", "r", "axis", "twist_deg", "max_torque", "home_deg"),
-    "home_planar": ("cm_position", "attitude_deg"),
-    "home_spatial": ("cm_position", "attitude_rpy_deg"),
-}
+# The keys each mapping may hold (the table in description_keys, which the docs' reference is
+# generated from); anything else is a typo (``home_dge``) and is refused with the nearest valid
+# key, since a silently ignored key runs a different robot than the file says.
+_KEYS = {kind: tuple(spec.key for spec in specs) for kind, specs in ROBOT_KEYS.items()}
 
 
 @dataclass(frozen=True)

@@ -592,7 +592,7 @@ class QuinticSegment:
 
     @property
     def coefficients(self) -> np.ndarray:
-        """(6, *shape) array of c0 ... c5 in powers of (t - t0)."""
+        """``(6, *shape)`` array of c0 ... c5 in powers of (t - t0)."""
         return self._coef
 
     def _coefficients(self) -> np.ndarray:
