@@ -127,6 +127,15 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
     return counts
 
 
+def _stamp(out_dir: Path, runs_dir: Path, command: str) -> None:
+    """``out_dir/STAMP``: the commit and the command line (with its overrides) of this report."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from freeflyer.report.stamp import stamp_report
+
+    stamp_report(out_dir, runs_dir, " ".join(["freeflyer", command, *HydraConfig.get().overrides.task]))
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="paper")
 def main(cfg: DictConfig) -> None:
     import freeflyer
@@ -183,6 +192,7 @@ def main(cfg: DictConfig) -> None:
         print("report: freeflyer.report is not available", file=sys.stderr)
     else:
         render_report(runs_dir, out_dir)
+        _stamp(out_dir, runs_dir, "paper")
         print(f"report: {out_dir / 'index.html'}")
     print(f"main job done in {time.perf_counter() - t_start:.0f} s")
     if failed_checks:

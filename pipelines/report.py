@@ -34,6 +34,15 @@ def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
     return results, out, frames
 
 
+def _stamp(out: Path, results: Path) -> None:
+    """``out/STAMP``: the commit and the command line (with its overrides) of this report."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from freeflyer.report.stamp import stamp_report
+
+    stamp_report(out, results, " ".join(["freeflyer", "report", *HydraConfig.get().overrides.task]))
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")
 def main(cfg: DictConfig) -> None:
     try:
@@ -42,6 +51,7 @@ def main(cfg: DictConfig) -> None:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     res = render_report(results, out, gif_frames=frames)
+    _stamp(out, results)
     held = sum(1 for c in res.claims if c["holds"])
     judged = sum(1 for c in res.claims if c["holds"] is not None)
     print(f"report: {res.index} ({len(res.figures)} figures, {len(res.missing)} not in this dataset; "
