@@ -30,7 +30,29 @@ __all__ = ["Robot", "RobotDescription", "load_robot", "load_description", "parse
            "load_results", "load_run_table", "results_dataset", "__version__"]
 
 
+# sub-packages reachable as attributes (``freeflyer.model.robot``) as before, imported on first use
+_SUBPACKAGES = ("model", "control", "planning", "scenarios", "results", "report", "fmu", "pipelines", "cli")
+
+
+def _with_lazy_submodules(package):
+    """``package.<module>`` imports that module on first use (as ``freeflyer.model.robot`` worked
+    when ``import freeflyer`` imported everything)."""
+    if "__getattr__" not in vars(package):
+        def __getattr__(name: str, _prefix: str = package.__name__):
+            try:
+                return importlib.import_module(f"{_prefix}.{name}")
+            except ModuleNotFoundError as exc:
+                if exc.name != f"{_prefix}.{name}":
+                    raise
+                raise AttributeError(f"module {_prefix!r} has no attribute {name!r}") from None
+
+        package.__getattr__ = __getattr__
+    return package
+
+
 def __getattr__(name: str):
+    if name in _SUBPACKAGES:
+        return _with_lazy_submodules(importlib.import_module(f"freeflyer.{name}"))
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'freeflyer' has no attribute {name!r}")

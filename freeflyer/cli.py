@@ -27,9 +27,10 @@ _VERBOSITY_FLAGS = {"-q": "quiet", "--quiet": "quiet", "-v": "verbose", "--verbo
 
 def _usage() -> str:
     lines = [f"  {name:7s} {what}" for name, what in SUBCOMMANDS.items()]
-    return ("usage: freeflyer [--version] [-q | -v] <command> [overrides] (-q: warnings and results only, "
-            "-v: debug messages; --help after a command: its options; "
-            "eval \"$(freeflyer run -sc install=bash)\": tab completion)\n" + "\n".join(lines))
+    return ("usage: freeflyer <command> [overrides] (--help after a command: its options; "
+            "eval \"$(freeflyer run -sc install=bash)\": tab completion)\n"
+            "       freeflyer -q|-v <command> ...: warnings and results only | debug messages too; "
+            "freeflyer --version\n" + "\n".join(lines))
 
 
 def _completion_target(argv: list[str]) -> str | None:
