@@ -36,7 +36,7 @@ html_static_path: list[str] = []
 html_show_sourcelink = False
 
 # autodoc: document what each module exports; members in source order, signatures with hints
-autodoc_default_options = {"members": True, "member-order": "bysource", "show-inheritance": True}
+autodoc_default_options = {"members": True, "undoc-members": True, "member-order": "bysource", "show-inheritance": True}
 autodoc_typehints = "signature"
 autodoc_mock_imports: list[str] = []
 numpydoc_show_class_members = False     # autodoc lists the members itself (no duplicate tables)
