@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import json
+import logging
 import sys
 import time
 from dataclasses import dataclass
@@ -281,7 +282,8 @@ class SweepProgress(Callback):
         if config.hydra.mode != RunMode.MULTIRUN:
             return
         line = progress_line(Path(config.hydra.sweep.dir))
-        if line:
+        # the job's logging config is active here: `freeflyer -q` (root at WARNING) drops the line
+        if line and logging.getLogger().isEnabledFor(logging.INFO):
             print(line, file=sys.stderr, flush=True)
 
 
