@@ -37,8 +37,10 @@ _SUBPACKAGES = ("model", "control", "planning", "scenarios", "results", "report"
 def _with_lazy_submodules(package):
     """``package.<module>`` imports that module on first use (as ``freeflyer.model.robot`` worked
     when ``import freeflyer`` imported everything)."""
-    if "__getattr__" not in vars(package):
+    if "__getattr__" not in vars(package) and hasattr(package, "__path__"):  # packages only
         def __getattr__(name: str, _prefix: str = package.__name__):
+            if name.startswith("__"):  # the import system's own probes (__path__, __spec__ ...)
+                raise AttributeError(f"module {_prefix!r} has no attribute {name!r}")
             try:
                 return importlib.import_module(f"{_prefix}.{name}")
             except ModuleNotFoundError as exc:

@@ -116,3 +116,14 @@ def test_import_freeflyer_loads_no_heavy_dependency():
     assert set(freeflyer.__all__) <= set(dir(freeflyer))
     with pytest.raises(AttributeError):
         freeflyer.no_such_name  # noqa: B018
+
+
+def test_subpackages_and_their_modules_resolve_lazily():
+    """``freeflyer.model.robot`` after a bare ``import freeflyer`` (as when the package imported
+    everything), and ``from freeflyer.cli import main``, in a fresh interpreter."""
+    code = ("import freeflyer; d = freeflyer.model.robot.BUILTIN_ROBOT_DIR; "
+            "from freeflyer.cli import main; import freeflyer.results.dataset as ds; "
+            "print(d.name, callable(main), callable(freeflyer.results.dataset.load_results), "
+            "hasattr(freeflyer.model, 'no_such_module'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["robot", "True", "True", "False"]
