@@ -85,12 +85,46 @@ class Robot:
 
     @property
     def symbolic(self) -> dict[str, ca.Function]:
-        """The CasADi Functions of this robot (derived on first use; the FMU builder and the
-        interpreter backend use them, a compiled robot loaded from the cache does not)."""
+        """The raw CasADi Functions the C libraries are generated from (name -> SX Function).
+
+        Derived on first use (a compiled robot loaded from the cache does not need them).
+        Their C symbols are ``ff_<name>``; their inputs are positional, e.g.
+        ``forward_dynamics(q (nq,), v (nv,), u (nu,), p)``, with the mass-property vector
+        ``p`` (:func:`freeflyer.model.dynamics.mass_parameters`, 7 values per body) always
+        last.  For building your own problems use :attr:`casadi_functions`, which names
+        every input and output and splits ``p`` into ``masses`` and ``inertias``.
+        """
         return self._code.symbolic
+
+    @property
+    def casadi_functions(self) -> dict[str, ca.Function]:
+        """CasADi Functions with named inputs and outputs, for optimal control and estimation.
+
+        ``forward_dynamics(q, v, u, masses, inertias) -> a``, ``inverse_dynamics(q, v, a, ...) -> u``,
+        ``mass_matrix(q, ...) -> H``, ``nonlinear_terms(q, v, ...) -> C``,
+        ``generalized_forces(q, u, ...) -> Q``, ``configuration_rate(q, v, ...) -> q_dot``,
+        ``state_derivative(x, u, ...) -> x_dot``, ``end_effector_poses(q, ...) -> (positions,
+        rotations)``, ``momentum(q, v, ...) -> (P, L)``.
+
+        Shapes and units: q (nq,), v (nv,), u (nu,) as :class:`Robot`'s docstring (m, rad,
+        quaternion; m/s, rad/s; N, N m); ``a = v_dot`` (nv,); ``x = (q, v)``;
+        ``masses`` (n_bodies,) kg and ``inertias`` (6, n_bodies) kg m^2, per body (spacecraft first,
+        then links in joint order) ``(Ixx, Ixy, Ixz, Iyy, Iyz, Izz)`` about its CM in its frame;
+        this robot's values are :meth:`mass_property_inputs`.  The Functions are SX graphs, so
+        calling them on MX or SX symbols embeds the exact dynamics in a CasADi problem, and
+        ``ca.jacobian``/``jtimes`` on them give exact derivatives (P&M Eq. 9-14).
+        """
+        return self._code.named
+
+    def mass_property_inputs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(masses (n_bodies,) kg, inertias (6, n_bodies) kg m^2): this robot's values of the
+        ``masses`` and ``inertias`` inputs of :attr:`casadi_functions`."""
+        p = self.parameters.reshape(-1, 7)
+        return p[:, 0].copy(), p[:, 1:].T.copy()
 
     def _bind(self, params: np.ndarray) -> None:
         self.parameters = params
+        self._df = {}  # derivative entry points bound to params, filled on first use (_deriv)
         self._f = {name: fn.bound(params) for name, fn in self._raw.items() if name != "integrate"}
         # The C-level bound calls of the hot paths (None for the interpreter backend).
         self._fd_c, self._H_c, self._C_c, self._Q_c = (getattr(self._f[n], "_c", None) for n in (
@@ -292,6 +326,171 @@ class Robot:
             raise IntegrationError(f"plant integrator: {sol.message}")
         return sol.y[:, -1], 0.0
 
+    # --------------------------------------------- inverse dynamics, derivatives
+    def _deriv(self, name: str):
+        """A derivative entry point bound to this robot's mass properties; the derivative
+        library is built (or loaded from the cache) on the first call of any of them."""
+        fn = self._df.get(name)
+        if fn is None:
+            fn = self._df[name] = self._code.derivatives[name].bound(self.parameters)
+        return fn
+
+    def _batch_arrays(self, what: str, *arrays_sizes) -> list[np.ndarray]:
+        arrays = []
+        for a, size, label in arrays_sizes:
+            a = np.asarray(a, dtype=float)
+            if a.ndim not in (1, 2) or a.shape[-1] != size:
+                raise ValueError(f"{what}: {label} must have shape (n, {size}) or ({size},), got {a.shape}")
+            arrays.append(a)
+        rows = {a.shape[0] for a in arrays if a.ndim == 2}
+        if len(rows) > 1:
+            raise ValueError(f"{what}: inputs have different numbers of rows {sorted(rows)}")
+        return arrays
+
+    def inverse_dynamics(self, q, v, a) -> np.ndarray:
+        """The actuators u (nu,) that produce the accelerations ``a = v_dot`` (nv,) at (q, v):
+        ``u = J_Q^-T (H a + C)``, P&M Eq. (9), (10), (14); N (thruster force, spacecraft frame),
+        N m (thruster torque about the spacecraft CM, spacecraft frame; joint torques).
+        ``forward_dynamics(q, v, inverse_dynamics(q, v, a)) == a``."""
+        return self._deriv("inverse_dynamics")(self._q(q), self._v(v), _as_vector(a, self.nv, "a"))
+
+    def inverse_dynamics_batch(self, Q, V, A) -> np.ndarray:
+        """:meth:`inverse_dynamics` of many states at once: Q (n, nq), V (n, nv), A (n, nv) ->
+        (n, nu); any of them may be one vector shared by all n.  One call into C."""
+        arrays = self._batch_arrays("inverse_dynamics_batch", (Q, self.nq, "Q"), (V, self.nv, "V"), (A, self.nv, "A"))
+        return self._deriv("inverse_dynamics").batch(*arrays)
+
+    def _unstack(self, flat: np.ndarray, shapes) -> tuple[np.ndarray, ...]:
+        """Split the column-major stacked matrices of a derivative entry point; flat is
+        (size,) or (n, size)."""
+        out, k = [], 0
+        for r, c in shapes:
+            block = flat[..., k:k + r * c]
+            out.append(block.reshape(*flat.shape[:-1], c, r).swapaxes(-1, -2).copy())
+            k += r * c
+        return tuple(out)
+
+    def forward_dynamics_derivatives(self, q, v, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact derivatives of :meth:`forward_dynamics` ``a = v_dot`` (P&M Eq. 10):
+        ``(da/dq (nv, nv), da/dv (nv, nv), da/du (nv, nu))``.
+
+        ``da/dq`` is taken on the configuration manifold (spatial robots: a perturbation
+        ``dq`` (nv,) moves q to :meth:`integrate_configuration` ``(q, dq)``, the attitude part a
+        rotation about spacecraft-frame axes; planar: a plain difference of q), so its columns
+        are ordered like v.  Units follow: 1/s^2 per m or rad, 1/s, 1/(kg) or 1/(kg m^2).
+        """
+        flat = self._deriv("forward_dynamics_derivatives")(self._q(q), self._v(v), self._u(u))
+        nv, nu = self.nv, self.nu
+        return self._unstack(flat, [(nv, nv), (nv, nv), (nv, nu)])
+
+    def forward_dynamics_derivatives_batch(self, Q, V, U) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`forward_dynamics_derivatives` of n states at once: (n, nv, nv), (n, nv, nv),
+        (n, nv, nu); inputs as :meth:`forward_dynamics_batch`.  One call into C."""
+        arrays = self._batch_arrays("forward_dynamics_derivatives_batch", (Q, self.nq, "Q"), (V, self.nv, "V"),
+                                    (U, self.nu, "U"))
+        flat = self._deriv("forward_dynamics_derivatives").batch(*arrays)
+        nv, nu = self.nv, self.nu
+        return self._unstack(flat, [(nv, nv), (nv, nv), (nv, nu)])
+
+    def inverse_dynamics_derivatives(self, q, v, a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact derivatives of :meth:`inverse_dynamics`: ``(du/dq (nu, nv), du/dv (nu, nv),
+        du/da (nu, nv))``, ``du/dq`` on the configuration manifold as in
+        :meth:`forward_dynamics_derivatives`; ``du/da = J_Q^-T H``."""
+        flat = self._deriv("inverse_dynamics_derivatives")(self._q(q), self._v(v), _as_vector(a, self.nv, "a"))
+        nv, nu = self.nv, self.nu
+        return self._unstack(flat, [(nu, nv), (nu, nv), (nu, nv)])
+
+    def inverse_dynamics_derivatives_batch(self, Q, V, A) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`inverse_dynamics_derivatives` of n states at once: three (n, nu, nv) arrays."""
+        arrays = self._batch_arrays("inverse_dynamics_derivatives_batch", (Q, self.nq, "Q"), (V, self.nv, "V"),
+                                    (A, self.nv, "A"))
+        flat = self._deriv("inverse_dynamics_derivatives").batch(*arrays)
+        nv, nu = self.nv, self.nu
+        return self._unstack(flat, [(nu, nv), (nu, nv), (nu, nv)])
+
+    def integrate_configuration(self, q, dq) -> np.ndarray:
+        """``q (+) dq`` (nq,): the configuration reached from q along the tangent vector dq (nv,).
+
+        Planar: ``q + dq``.  Spatial: ``(r_cm + dq[:3], quat0 (x) Exp(dq[3:6]), theta + dq[6:])``
+        with ``Exp(phi) = (sin(|phi|/2) phi/|phi|, cos(|phi|/2))`` (a rotation by |phi| about the
+        spacecraft-frame axis phi/|phi|), so ``q (+) v dt`` follows ``omega0_B = v[3:6]`` to first
+        order.  The chart in which :meth:`forward_dynamics_derivatives` and :meth:`linearize`
+        differentiate.
+        """
+        q, dq = self._q(q), _as_vector(dq, self.nv, "dq")
+        if self.planar:
+            return q + dq
+        phi = dq[3:6]
+        angle = float(np.linalg.norm(phi))
+        half = 0.5 * angle
+        axis_part = phi * (np.sin(half) / angle if angle > 1e-12 else 0.5 - angle ** 2 / 48)
+        e = np.array([*axis_part, np.cos(half)])
+        x1, y1, z1, w1 = q[3:7]
+        x2, y2, z2, w2 = e
+        quat = np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                         w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                         w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+                         w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
+        return np.concatenate([q[:3] + dq[:3], quat, q[7:] + dq[6:]])
+
+    def difference_configuration(self, q0, q1) -> np.ndarray:
+        """``dq`` (nv,) with ``integrate_configuration(q0, dq) == q1`` (the inverse chart;
+        the rotation part is the shortest one, |phi| <= pi)."""
+        q0, q1 = self._q(q0), self._q(q1)
+        if self.planar:
+            return q1 - q0
+        a = q0[3:7] / np.linalg.norm(q0[3:7])
+        b = q1[3:7] / np.linalg.norm(q1[3:7])
+        # conj(a) (x) b
+        x1, y1, z1, w1 = -a[0], -a[1], -a[2], a[3]
+        x2, y2, z2, w2 = b
+        rel = np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+                        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
+        if rel[3] < 0:
+            rel = -rel
+        s = float(np.linalg.norm(rel[:3]))
+        angle = 2.0 * np.arctan2(s, rel[3])
+        phi = rel[:3] * (angle / s if s > 1e-12 else 2.0)
+        return np.concatenate([q1[:3] - q0[:3], phi, q1[7:] - q0[7:]])
+
+    def linearize(self, x, u) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) of the state-space model ``x_dot = f(x, u)`` at ``x = (q, v)``, u.
+
+        ``A`` (2 nv, 2 nv), ``B`` (2 nv, nu) act on the tangent state ``dx = (dq, dv)``: rows and
+        columns in the FMU's and the samples' state order (``q_*`` then ``v_*``), except that a
+        spatial robot's four quaternion entries are replaced by the three components of the
+        attitude perturbation ``phi`` of :meth:`integrate_configuration` (spacecraft-frame
+        axes), so ``x (+) dx = (integrate_configuration(q, dq), v + dv)``.  The chart is centred
+        at x, so ``d dq/dt = J_r(dq)^-1 v`` and
+
+        ``A = [[-[omega0_B]x / 2 (attitude block; else 0), 1], [da/dq, da/dv]]``,
+        ``B = [[0], [da/du]]``
+
+        with the derivatives of :meth:`forward_dynamics_derivatives` (P&M Eq. 10).  Planar robots:
+        the plain Jacobians of ``(v, a)``.
+        """
+        nq, nv = self.nq, self.nv
+        x = _as_vector(x, nq + nv, "x")
+        q, v = x[:nq], x[nq:]
+        da_dq, da_dv, da_du = self.forward_dynamics_derivatives(q, v, u)
+        A = np.zeros((2 * nv, 2 * nv))
+        A[:nv, nv:] = np.eye(nv)
+        if not self.planar:
+            w = v[3:6]
+            A[3:6, 3:6] = -0.5 * np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+        A[nv:, :nv] = da_dq
+        A[nv:, nv:] = da_dv
+        B = np.vstack([np.zeros((nv, self.nu)), da_du])
+        return A, B
+
+    def end_effector_jdot_v(self, q, v, end_effector) -> np.ndarray:
+        """``J_dot v`` of :meth:`end_effector_jacobian` (P&M Eq. 12), (6,) [linear; angular],
+        planar (3,): the end effector's acceleration when ``v_dot = 0`` (m/s^2, rad/s^2), so
+        its acceleration is ``J a + J_dot v`` -- the bias term of operational-space control."""
+        return self._deriv(f"end_effector_jdot_v_{self._ee_index(end_effector)}")(self._q(q), self._v(v))
+
     def momentum(self, q, v) -> tuple[np.ndarray, np.ndarray]:
         """(linear (3,), angular about the system CM (3,)), inertial, U&Y Eq. (2)-(3)."""
         p, L = self._f["momentum"](self._q(q), self._v(v))
@@ -483,6 +682,41 @@ class _ModelCode:
     @cached_property
     def symbolic(self) -> dict:
         return derive_functions(self._desc)
+
+    @cached_property
+    def derivatives(self) -> dict:
+        """The derivative entry points (:mod:`freeflyer.model.derivatives`): a second library,
+        compiled on first use (or interpreted for the casadi backend)."""
+        if self.backend == "compiled":
+            prefix = f"ff_{_c_ident(self._desc.name)}_deriv"
+            key = _geometry_key(self._desc) + "|" + _derivatives_fingerprint()
+            raw = codegen.load_library(prefix, key)
+            if raw is not None:
+                return raw
+            return codegen.build_library(self.derivative_functions, prefix, key)
+        return {k: _CasadiCall(f) for k, f in self.derivative_functions.items()}
+
+    @cached_property
+    def derivative_functions(self) -> dict:
+        from freeflyer.model import derivatives as deriv
+
+        d = self._desc
+        return deriv.derive_derivatives(self.symbolic, Layout(d.planar, d.n_joints), len(d.appendages))
+
+    @cached_property
+    def named(self) -> dict:
+        from freeflyer.model import derivatives as deriv
+
+        d = self._desc
+        return deriv.named_functions(self.symbolic, Layout(d.planar, d.n_joints), 1 + d.n_joints,
+                                     self.derivative_functions)
+
+
+def _derivatives_fingerprint() -> str:
+    """Hash of the derivative module (the model library's fingerprint covers the rest)."""
+    import hashlib
+
+    return hashlib.sha256((Path(__file__).parent / "derivatives.py").read_bytes()).hexdigest()
 
 
 _CODE_CACHE: dict = {}  # geometry key -> derived and compiled functions; see _model_code
