@@ -39,9 +39,9 @@ def random_spatial():
     return freeflyer.load_robot(mapping, source="random")
 
 
-@pytest.fixture(params=["builtin", "random"])
-def robot(request, builtin_robot, random_spatial):
-    return builtin_robot if request.param == "builtin" else random_spatial
+@pytest.fixture(params=["pm_planar_3arm", "uy_3dof", "random"])
+def robot(request, pm_robot, uy_robot, random_spatial):
+    return {"pm_planar_3arm": pm_robot, "uy_3dof": uy_robot, "random": random_spatial}[request.param]
 
 
 def _states(robot, seed=7):
@@ -202,8 +202,12 @@ def test_end_effector_jdot_v_is_the_acceleration_at_zero_v_dot(robot):
             _close(robot.end_effector_jacobian(q, ee) @ a + robot.end_effector_jdot_v(q, v, ee), acc, 1e-6)
 
 
-def test_named_casadi_functions_are_the_compiled_dynamics(robot):
+def test_named_casadi_functions_are_the_compiled_dynamics(builtin_robot):
+    """(The built-ins only: the named Functions need the symbolic derivation, which a
+    cached compiled robot otherwise skips.)"""
     import casadi as ca
+
+    robot = builtin_robot
 
     fns = robot.casadi_functions
     fd = fns["forward_dynamics"]
