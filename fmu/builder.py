@@ -54,9 +54,14 @@ CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden"]
 # model.c's functions (ff_state_derivative, ...) are internal: hidden in the source itself, so a
 # rebuild from sources/ without -fvisibility=hidden exports only the fmi* API (see ff_fmu.h).
 # The C library's declarations come first: they must keep their default visibility.
+# Oldest glibc the binary needs: pow and memcpy bound to their GLIBC_2.2.5 versions (see ff_fmu.h).
+GLIBC_BASELINE_VERSION = "2.2.5"
+GLIBC_BASELINE = ("#if defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)\n"
+                  '__asm__(".symver pow,pow@GLIBC_2.2.5");\n__asm__(".symver memcpy,memcpy@GLIBC_2.2.5");\n#endif\n')
 _HIDDEN = ("/* freeflyer: internal to the FMU (only fmi2* / fmi3* are exported) */\n"
            "#include <math.h>\n#include <stdlib.h>\n#include <string.h>\n"
-           "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n")
+           "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n"
+           + GLIBC_BASELINE)
 _ZIP_DATE = (2000, 1, 1, 0, 0, 0)  # fixed timestamps: the same inputs give the same .fmu
 
 
@@ -214,10 +219,15 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
     }
     for h in _FMI_HEADERS[version]:
         sources[h] = (_FMI_HEADER_DIR / h).read_bytes()
-    # The token identifies this exact model: variables, sources and integrator defaults.
+    # The token (and the plant-FMU cache key) identifies this exact model: every attribute of
+    # every variable (declared bounds included), the code that writes the model description
+    # and the build (this file, model_description.py), the sources and the builder options.
     h = hashlib.sha256(f"fmi{version}|{ident}|{rtol!r}|{atol!r}|{' '.join(CFLAGS)}".encode())
     for v in layout.variables:
-        h.update(repr((v.name, v.vr, v.kind, v.unit, v.start)).encode())
+        h.update(repr(v).encode())
+    h.update(repr(sorted(layout.dependencies.items())).encode())
+    for module in ("model_description.py", "builder.py"):
+        h.update((Path(__file__).resolve().parent / module).read_bytes())
     for name in sorted(sources):
         data = sources[name]
         h.update(name.encode() + b"\0" + (data if isinstance(data, bytes) else data.encode()) + b"\0")
@@ -284,7 +294,9 @@ def cached_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], version: An
     version = parse_version(version)
     compiler = find_compiler(cc)
     pkg = package_fmu(resolve_robot(robot), version, rtol=rtol, atol=atol)
-    path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{pkg.digest[:16]}.fmu"
+    # the compiler command is a builder option too (the digest covers everything else)
+    key = hashlib.sha256((pkg.digest + "|" + " ".join(compiler)).encode()).hexdigest()
+    path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{key[:16]}.fmu"
     if codegen.verified(path, "plant FMU") is None:  # missing, or damaged (then warned about)
         path.parent.mkdir(parents=True, exist_ok=True)
         with codegen.build_dir(path.parent) as tmp:

@@ -86,21 +86,22 @@ def test_two_rebuilt_fmus_of_different_robots_in_one_process(tmp_path):
 
 @pytest.mark.parametrize("version", (2, 3))
 def test_declared_bounds_are_what_the_fmu_accepts(version):
-    """No min="0" where the FMU needs > 0 (masses, rtol, atol); moments declare min 0, which
-    the FMU accepts; the build description (FMI 2 and 3) declares libm."""
+    """No min="0" where the FMU needs > 0 (masses, moments of inertia, rtol, atol), so no
+    declared-valid value is refused; the build description (FMI 2 and 3) declares libm."""
     path = cached_fmu("uy_3dof", version)
     md = read_model_description(str(path))
     var = {v.name: v for v in md.modelVariables}
     for name in ("m_satellite", "rtol", "atol"):
         assert name in var and var[name].min is None, name
-    assert float(var["Ixx_satellite"].min) == 0.0 and var["Ixy_satellite"].min is None
+    assert var["Ixx_satellite"].min is None and var["Ixy_satellite"].min is None
     with zipfile.ZipFile(path) as zf:
         build = ET.fromstring(zf.read("sources/buildDescription.xml"))
     assert [lib.get("name") for lib in build.iter("Library")] == ["m"]
-    lo = simulate_fmu(str(path), stop_time=0.01, output_interval=0.01, start_values={"Ixx_satellite": 0.0})
-    assert len(lo) == 2  # a moment at its declared minimum is accepted
-    with pytest.raises(Exception, match="fmi.*ExitInitializationMode|failed with status 3"):
-        simulate_fmu(str(path), stop_time=0.01, output_interval=0.01, start_values={"m_satellite": 0.0})
+    lo = simulate_fmu(str(path), stop_time=0.01, output_interval=0.01, start_values={"Ixy_satellite": -1e-3})
+    assert len(lo) == 2  # a (small) negative product of inertia is physical and accepted
+    for bad in ({"m_satellite": 0.0}, {"Ixx_satellite": 0.0}):
+        with pytest.raises(Exception, match="fmi.*ExitInitializationMode|failed with status 3"):
+            simulate_fmu(str(path), stop_time=0.01, output_interval=0.01, start_values=bad)
 
 
 def test_importer_tolerance_overrides_rtol_alike_in_fmi2_and_fmi3():

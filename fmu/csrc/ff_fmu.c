@@ -44,6 +44,7 @@ typedef struct {
   double time;
   double start_time;
   int max_steps;
+  int saturate; /* saturate_inputs: clip u to +-ff_u_limit in doStep */
   int mode;
   unsigned valid; /* FF_G_* output groups up to date with x */
 } ff_snapshot;
@@ -67,6 +68,7 @@ struct ff_instance {
   void* scratch;
   /* integrator work and output buffers */
   double x_try[FF_NX];
+  double u_applied[FF_NU];
   double work[9 * FF_NX];
   double body_pos[3 * FF_NBODY], body_rot[9 * FF_NBODY];
   double ee_pos[3 * FF_NEE_ALLOC], ee_rot[9 * FF_NEE_ALLOC];
@@ -137,6 +139,7 @@ static void load_start_values(ff_snapshot* s) {
   s->time = s->start_time = 0.0;
   s->r[0] = 0.0;
   s->max_steps = FF_MAX_STEPS_START;
+  s->saturate = FF_SATURATE_START;
   s->mode = FF_MODE_INSTANTIATED;
   s->valid = 0;
 }
@@ -246,6 +249,61 @@ static ff_status check_tunables(ff_instance* c) {
   return FF_OK;
 }
 
+/* Principal moments (ascending) of the symmetric tensor [[a, d, e], [d, b, f], [e, f, c]]
+ * (closed form for symmetric 3x3 matrices: trigonometric solution of the characteristic cubic). */
+static void principal_moments(double a, double b, double c, double d, double e, double f, double m[3]) {
+  double p1 = d * d + e * e + f * f, q = (a + b + c) / 3.0, p2, p, r, phi, t;
+  if (p1 == 0.0) {
+    m[0] = a, m[1] = b, m[2] = c;
+  } else {
+    double ba, bb, bc, det;
+    p2 = (a - q) * (a - q) + (b - q) * (b - q) + (c - q) * (c - q) + 2.0 * p1;
+    p = sqrt(p2 / 6.0);
+    ba = (a - q) / p, bb = (b - q) / p, bc = (c - q) / p;
+    det = ba * (bb * bc - (f / p) * (f / p)) - (d / p) * ((d / p) * bc - (f / p) * (e / p)) +
+          (e / p) * ((d / p) * (f / p) - bb * (e / p));
+    r = det / 2.0;
+    r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
+    phi = acos(r) / 3.0;
+    m[2] = q + 2.0 * p * cos(phi);
+    m[0] = q + 2.0 * p * cos(phi + 2.0943951023931957); /* + 2 pi / 3 */
+    m[1] = 3.0 * q - m[0] - m[2];
+  }
+  /* ascending */
+  if (m[0] > m[1]) t = m[0], m[0] = m[1], m[1] = t;
+  if (m[1] > m[2]) t = m[1], m[1] = m[2], m[2] = t;
+  if (m[0] > m[1]) t = m[0], m[0] = m[1], m[1] = t;
+}
+
+/* Body b's inertia must be physical, as the robot YAML reader requires: a tensor that is positive
+ * definite and whose principal moments satisfy the triangle inequality (I1 + I2 >= I3).  Only
+ * when the model depends on the whole tensor (spatial robots); a planar model depends on Izz
+ * alone (the in-plane entries are constants), which must then be > 0. */
+static ff_status check_inertia(ff_instance* c, int b) {
+  int k0 = FF_VR_P + 7 * b, i, all_fixed = 1;
+  const double* pb = c->s.r + k0;
+  double m[3], scale = 0.0;
+  for (i = 1; i < 7; ++i) {
+    if (ff_kind[k0 + i] != FF_K_FIXED) all_fixed = 0;
+    if (fabs(pb[i]) > scale) scale = fabs(pb[i]);
+  }
+  if (!all_fixed) {
+    for (i = 1; i < 7; ++i)
+      if ((i == 1 || i == 4 || i == 6) && ff_kind[k0 + i] == FF_K_FIXED && !(pb[i] > 0.0))
+        return ff_log(c, FF_ERROR, "%s = %g: a principal moment of inertia must be > 0", ff_name[k0 + i], pb[i]);
+    return FF_OK;
+  }
+  /* pb: m, Ixx, Ixy, Ixz, Iyy, Iyz, Izz */
+  principal_moments(pb[1], pb[4], pb[6], pb[2], pb[3], pb[5], m);
+  if (!(m[0] > 1e-12 * scale))
+    return ff_log(c, FF_ERROR, "%s..%s: the inertia tensor is not positive definite (principal moments %g, %g, %g)",
+                  ff_name[k0 + 1], ff_name[k0 + 6], m[0], m[1], m[2]);
+  if (m[0] + m[1] < m[2] * (1.0 - 1e-12))
+    return ff_log(c, FF_ERROR, "%s..%s: principal moments %g, %g, %g violate the triangle inequality (I1 + I2 >= I3)",
+                  ff_name[k0 + 1], ff_name[k0 + 6], m[0], m[1], m[2]);
+  return FF_OK;
+}
+
 ff_status ff_exit_init(ff_instance* c) {
   int i, b;
   ff_status status = FF_OK;
@@ -270,6 +328,10 @@ ff_status ff_exit_init(ff_instance* c) {
         return ff_log(c, FF_ERROR, "%s = %g: inertia entries must be finite, moments >= 0",
                       ff_name[FF_VR_P + 7 * b + i], pb[i]);
       }
+    if (check_inertia(c, b) != FF_OK) {
+      c->s.mode = FF_MODE_ERROR;
+      return FF_ERROR;
+    }
   }
   if (c->tolerance_defined) {
     c->s.r[FF_VR_RTOL] = c->tolerance;
@@ -306,6 +368,8 @@ ff_status ff_exit_init(ff_instance* c) {
 ff_status ff_terminate(ff_instance* c) {
   if (c->s.mode == FF_MODE_INSTANTIATED)
     return ff_log(c, FF_ERROR, "terminate: the FMU has not been initialized");
+  if (c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "terminate: the FMU is already terminated (reset it or free it)");
   c->s.mode = FF_MODE_TERMINATED;
   return FF_OK;
 }
@@ -429,8 +493,9 @@ ff_status ff_get_int(ff_instance* c, const unsigned int vr[], size_t n, int valu
   if (n == 0) return FF_OK;
   if (!vr || !value) return ff_log(c, FF_ERROR, "getInteger/getInt32: NULL array");
   for (i = 0; i < n; ++i) {
-    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "get: %u is not an integer value reference", vr[i]);
-    value[i] = c->s.max_steps;
+    if (vr[i] != FF_VR_MAX_STEPS && vr[i] != FF_VR_SATURATE)
+      return ff_log(c, FF_ERROR, "get: %u is not an integer value reference", vr[i]);
+    value[i] = vr[i] == FF_VR_MAX_STEPS ? c->s.max_steps : c->s.saturate;
   }
   return FF_OK;
 }
@@ -439,11 +504,18 @@ ff_status ff_set_int(ff_instance* c, const unsigned int vr[], size_t n, const in
   size_t i;
   if (n == 0) return FF_OK;
   if (!vr || !value) return ff_log(c, FF_ERROR, "setInteger/setInt32: NULL array");
-  for (i = 0; i < n; ++i)
-    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "set: %u is not an integer value reference", vr[i]);
+  for (i = 0; i < n; ++i) {
+    if (vr[i] != FF_VR_MAX_STEPS && vr[i] != FF_VR_SATURATE)
+      return ff_log(c, FF_ERROR, "set: %u is not an integer value reference", vr[i]);
+    if (vr[i] == FF_VR_SATURATE && value[i] != 0 && value[i] != 1)
+      return ff_log(c, FF_ERROR, "saturate_inputs = %d: must be 0 or 1", value[i]);
+  }
   if (c->s.mode == FF_MODE_TERMINATED || c->s.mode == FF_MODE_ERROR)
-    return ff_log(c, FF_ERROR, "max_steps cannot be set: the FMU is %s", mode_name(c->s.mode));
-  for (i = 0; i < n; ++i) c->s.max_steps = value[i];
+    return ff_log(c, FF_ERROR, "integer parameters cannot be set: the FMU is %s", mode_name(c->s.mode));
+  for (i = 0; i < n; ++i) {
+    if (vr[i] == FF_VR_MAX_STEPS) c->s.max_steps = value[i];
+    else c->s.saturate = value[i];
+  }
   return FF_OK;
 }
 
@@ -490,6 +562,10 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
       ff_log(c, FF_ERROR, "doStep at t = %.17g: input %s = %g is not finite", t, ff_name[FF_VR_U + i], u[i]);
       return step_error(c);
     }
+  for (i = 0; i < FF_NU; ++i) { /* the actuator limits, as the closed loop applies them */
+    double lim = ff_u_limit[i];
+    c->u_applied[i] = s->saturate ? (u[i] > lim ? lim : (u[i] < -lim ? -lim : u[i])) : u[i];
+  }
   if (check_tunables(c) != FF_OK) return step_error(c);
   h_max = s->r[FF_VR_HMAX];
   if (h_max > 0.0 && dt > h_max) {
@@ -502,7 +578,7 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   sub = dt / n_sub;
   memcpy(c->x_try, s->x, sizeof c->x_try); /* the state changes only when the whole step succeeds */
   for (k = 0; k < n_sub; ++k) {
-    code = ff_dopri5(ff_state_derivative, FF_NX, u, p, c->x_try, sub, s->r[FF_VR_RTOL], s->r[FF_VR_ATOL], &h,
+    code = ff_dopri5(ff_state_derivative, FF_NX, c->u_applied, p, c->x_try, sub, s->r[FF_VR_RTOL], s->r[FF_VR_ATOL], &h,
                      s->max_steps, c->work, &c->mem, &n_steps);
     if (code) {
       ff_log(c, FF_ERROR, "doStep from t = %.17g over %g s: %s", t, dt, integrator_message(code));
