@@ -33,6 +33,8 @@ import casadi as ca
 import fmpy
 
 from freeflyer.model import codegen
+from freeflyer.model.derivatives import fmu_derivative_functions
+from freeflyer.model.dynamics import Layout
 from freeflyer.model.robot import Robot, load_robot
 from freeflyer.results.writer import file_mode
 
@@ -209,7 +211,12 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
             raise FMUBuildError(f"{key}: must be a number > 0 (got {val!r})")
     ident = model_identifier(robot)
     layout = model_variables(robot, ident, rtol=float(rtol), atol=float(atol))
-    model_c = codegen.generate_source({k: robot.symbolic[k] for k in FMU_FUNCTIONS}, prefix=ident)
+    # the model, plus its directional/adjoint derivatives (ff_fmu_jvp, ff_fmu_vjp) for Model
+    # Exchange and co-simulation importers that linearise: one derivation, as the library's
+    functions = {k: robot.symbolic[k] for k in FMU_FUNCTIONS}
+    functions.update(fmu_derivative_functions(robot.symbolic, Layout(robot.planar, len(robot.joint_names)),
+                                              len(robot.body_names), len(robot.end_effector_names)))
+    model_c = codegen.generate_source(functions, prefix=ident)
     sources: dict[str, str | bytes] = {
         "model.c": _HIDDEN + model_c,
         "ff_integrator.c": codegen.integrator_source(),
@@ -228,6 +235,7 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
     h.update(repr(sorted(layout.dependencies.items())).encode())
     for module in ("model_description.py", "builder.py"):
         h.update((Path(__file__).resolve().parent / module).read_bytes())
+    h.update((Path(codegen.__file__).resolve().parent / "derivatives.py").read_bytes())
     for name in sorted(sources):
         data = sources[name]
         h.update(name.encode() + b"\0" + (data if isinstance(data, bytes) else data.encode()) + b"\0")

@@ -38,7 +38,7 @@ _UNITS = {
     "s": {"s": 1}, "m": {"m": 1}, "rad": {"rad": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2},
     "m/s": {"m": 1, "s": -1}, "rad/s": {"rad": 1, "s": -1}, "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2}, "N.s": {"kg": 1, "m": 1, "s": -1}, "N.m.s": {"kg": 1, "m": 2, "s": -1},
-    "1": {},
+    "1": {}, "1/s": {"s": -1}, "m/s2": {"m": 1, "s": -2}, "rad/s2": {"rad": 1, "s": -2},
 }
 
 LOG_CATEGORIES = (  # same order as ff_log_category_names in csrc/ff_fmu.c
@@ -58,6 +58,7 @@ _KINDS = {
     "fixed": ("parameter", "fixed", "exact", "FF_K_FIXED"),
     "tunable": ("parameter", "tunable", "exact", "FF_K_TUNABLE"),
     "constant": ("local", "constant", "exact", "FF_K_CONSTANT"),
+    "derivative": ("local", "continuous", "calculated", "FF_K_OUT_DERIV"),
 }
 _INERTIA_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz")
 
@@ -73,6 +74,7 @@ class Variable:
     type: str = "Float64"  # Float64 | Int32
     min: float | int | None = None
     max: float | int | None = None
+    derivative_of: int | None = None  # vr of the continuous state this is the time derivative of
 
     @property
     def causality(self) -> str:
@@ -89,6 +91,10 @@ class Variable:
     @property
     def is_output(self) -> bool:
         return self.causality == "output"
+
+    @property
+    def is_derivative(self) -> bool:
+        return self.derivative_of is not None
 
 
 @dataclass
@@ -218,6 +224,16 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
     offsets["L"] = len(variables)
     for a in "xyz":
         add("momentum", f"L_{a}", f"angular momentum about the system CM {a}, inertial (U&Y Eq. 3)", "N.m.s")
+    # Model Exchange: the continuous states are q_*, v_* (x = (q, v), quaternion as four entries);
+    # der_* their time derivatives x_dot = (E(q) v, v_dot), P&M Eq. (9)-(10).
+    offsets["xdot"] = len(variables)
+    rate_unit = {"m": "m/s", "rad": "rad/s", "1": "1/s", "m/s": "m/s2", "rad/s": "rad/s2"}
+    for i, (n, (unit, desc)) in enumerate(zip(robot.coordinate_names, q_info)):
+        variables.append(Variable(f"der(q_{n})", len(variables), "derivative", f"time derivative of q_{n}",
+                                  rate_unit[unit], derivative_of=offsets["q"] + i))
+    for i, (n, (unit, desc)) in enumerate(zip(robot.velocity_names, v_info)):
+        variables.append(Variable(f"der(v_{n})", len(variables), "derivative", f"time derivative of v_{n}",
+                                  rate_unit[unit], derivative_of=offsets["v"] + i))
     offsets["q0"] = len(variables)
     for n, (unit, desc), val in zip(robot.coordinate_names, q_info, home):
         add("fixed", f"q0_{n}", f"initial {desc}", unit, float(val))
@@ -363,18 +379,33 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
             "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "false",
             "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
-            "providesDirectionalDerivative": "false"})
+            "providesDirectionalDerivative": "true"})
         files = ET.SubElement(cs, "SourceFiles")
         for f in source_files:
             ET.SubElement(files, "File", name=f)
+        me = ET.Element("ModelExchange", {
+            "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
+            "completedIntegratorStepNotNeeded": "true", "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "false", "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"})
+        files = ET.SubElement(me, "SourceFiles")
+        for f in source_files:
+            ET.SubElement(files, "File", name=f)
+        root.insert(0, me)
     else:
         root = ET.Element("fmiModelDescription", {"fmiVersion": "3.0", **_model_attrs(lay, description, generation_tool),
                                                   "instantiationToken": token})
+        ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
+            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true",
+            "providesAdjointDerivatives": "true", "providesPerElementDependencies": "false",
+            "needsCompletedIntegratorStep": "false", "providesEvaluateDiscreteStates": "false"})
         ET.SubElement(root, "CoSimulation", {
             "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
-            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
-            "providesAdjointDerivatives": "false", "providesPerElementDependencies": "false",
+            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true",
+            "providesAdjointDerivatives": "true", "providesPerElementDependencies": "false",
             "canHandleVariableCommunicationStepSize": "true", "maxOutputDerivativeOrder": "0",
             "providesIntermediateUpdate": "false", "mightReturnEarlyFromDoStep": "false",
             "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false",
@@ -389,6 +420,8 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
         if v.initial and v.causality != "input":
             attrs["initial"] = v.initial
         value = {}
+        if v.derivative_of is not None:  # FMI 2: 1-based index of the state; FMI 3: its vr
+            value["derivative"] = str(v.derivative_of + 1 if version == 2 else v.derivative_of)
         if v.unit:
             value["unit"] = v.unit
         if v.min is not None:
@@ -408,20 +441,32 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
     def ref(vr: int) -> str:  # FMI 2: 1-based index in ModelVariables (= vr + 1); FMI 3: the vr
         return str(vr + 1 if version == 2 else vr)
 
+    derivatives = [v for v in lay.variables if v.is_derivative]
+    # derivatives: no dependencies attribute (= may depend on every state and input)
     if version == 2:
         outs = ET.SubElement(ms, "Outputs")
         for v in outputs:  # no direct feedthrough: outputs are functions of the state only
             ET.SubElement(outs, "Unknown", index=ref(v.vr), dependencies="")
+        ders = ET.SubElement(ms, "Derivatives")
+        for v in derivatives:
+            ET.SubElement(ders, "Unknown", index=ref(v.vr))
         inits = ET.SubElement(ms, "InitialUnknowns")
-        for v in outputs:
-            ET.SubElement(inits, "Unknown", index=ref(v.vr),
-                          dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
+        for v in sorted(outputs + derivatives, key=lambda w: w.vr):
+            if v.is_derivative:
+                ET.SubElement(inits, "Unknown", index=ref(v.vr))
+            else:
+                ET.SubElement(inits, "Unknown", index=ref(v.vr),
+                              dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
     else:
         for v in outputs:
             ET.SubElement(ms, "Output", valueReference=ref(v.vr), dependencies="")
+        for v in derivatives:
+            ET.SubElement(ms, "ContinuousStateDerivative", valueReference=ref(v.vr))
         for v in outputs:
             ET.SubElement(ms, "InitialUnknown", valueReference=ref(v.vr),
                           dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
+        for v in derivatives:
+            ET.SubElement(ms, "InitialUnknown", valueReference=ref(v.vr))
     ET.indent(root, space="  ")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
@@ -466,7 +511,8 @@ def config_header(lay: ModelLayout, token: str) -> str:
         f"#define FF_N_REAL {len(reals)}",
         f"#define FF_VR_U {o['u']}", f"#define FF_VR_Q {o['q']}", f"#define FF_VR_V {o['v']}",
         f"#define FF_VR_R0 {o['r0']}", f"#define FF_VR_T0 {o['T0']}", f"#define FF_VR_EE {o['ee']}",
-        f"#define FF_VR_PLIN {o['P']}", f"#define FF_VR_LANG {o['L']}",
+        f"#define FF_VR_PLIN {o['P']}", f"#define FF_VR_LANG {o['L']}", f"#define FF_VR_XDOT {o['xdot']}",
+        f"#define FF_NY {o['xdot'] - o['r0']}  /* pose, end-effector and momentum outputs, r0 .. L */",
         f"#define FF_VR_Q0 {o['q0']}", f"#define FF_VR_V0 {o['v0']}", f"#define FF_VR_P {o['p']}",
         f"#define FF_VR_RTOL {o['rtol']}", f"#define FF_VR_ATOL {o['atol']}", f"#define FF_VR_HMAX {o['h_max']}",
         f"#define FF_VR_MAX_STEPS {max_steps.vr}", f"#define FF_MAX_STEPS_START {int(max_steps.start)}",
@@ -486,4 +532,5 @@ def config_header(lay: ModelLayout, token: str) -> str:
     # p must be contiguous and in the order of freeflyer.model.dynamics.mass_parameters
     assert o["rtol"] - o["p"] == PARAMS_PER_BODY * lay.n_body
     assert o["v"] - o["q"] == lay.nq and o["r0"] - o["v"] == lay.nv
+    assert o["xdot"] - o["r0"] == 12 + 3 * lay.n_ee + 6 and o["q0"] - o["xdot"] == lay.nq + lay.nv
     return "\n".join(lines)

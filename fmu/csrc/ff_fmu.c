@@ -26,6 +26,10 @@ int ff_end_effector_poses(const double** arg, double** res, ff_int* iw, double* 
 int ff_end_effector_poses_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
 int ff_momentum(const double** arg, double** res, ff_int* iw, double* w, int mem);
 int ff_momentum_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_fmu_jvp(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_fmu_jvp_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_fmu_vjp(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_fmu_vjp_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
 
 const char* const ff_log_category_names[FF_N_LOG_CATEGORIES] = {"logStatusError", "logStatusWarning",
                                                                 "logStatusInfo"};
@@ -35,6 +39,8 @@ const char* const ff_log_category_names[FF_N_LOG_CATEGORIES] = {"logStatusError"
 #define FF_G_POSE 2u
 #define FF_G_EE 4u
 #define FF_G_MOMENTUM 8u
+#define FF_G_DERIV 16u
+#define FF_NZ (FF_NX + FF_NY) /* z = (x_dot, y): what ff_fmu_jvp differentiates */
 
 /* Everything an FMU state snapshot holds. */
 typedef struct {
@@ -69,6 +75,8 @@ struct ff_instance {
   /* integrator work and output buffers */
   double x_try[FF_NX];
   double u_applied[FF_NU];
+  int model_exchange;
+  double seed_x[FF_NX], seed_u[FF_NU], seed_z[FF_NZ], sens_z[FF_NZ], sens_x[FF_NX], sens_u[FF_NU];
   double work[9 * FF_NX];
   double body_pos[3 * FF_NBODY], body_rot[9 * FF_NBODY];
   double ee_pos[3 * FF_NEE_ALLOC], ee_rot[9 * FF_NEE_ALLOC];
@@ -103,7 +111,7 @@ ff_status ff_log(ff_instance* c, ff_status status, const char* fmt, ...) {
 }
 
 ff_status ff_unsupported(ff_instance* c, const char* function) {
-  return ff_log(c, FF_ERROR, "%s is not supported by this FMU (co-simulation, no event mode, no derivatives)",
+  return ff_log(c, FF_ERROR, "%s is not supported by this FMU (no events, no clocks)",
                 function);
 }
 
@@ -177,6 +185,9 @@ ff_instance* ff_new(const char* instance_name, void* host, ff_log_fn log, int lo
   scratch_size(ff_body_poses_work, sz);
   scratch_size(ff_end_effector_poses_work, sz);
   scratch_size(ff_momentum_work, sz);
+  scratch_size(ff_fmu_jvp_work, sz);
+  scratch_size(ff_fmu_vjp_work, sz);
+  if (sz[0] < 5) sz[0] = 5;
   bytes = sizeof(double*) * (size_t)(sz[0] + sz[1]) + sizeof(ff_int) * (size_t)sz[2] + sizeof(double) * (size_t)sz[3];
   c->scratch = calloc_fn(1, bytes);
   if (!c->name || !c->scratch) {
@@ -392,6 +403,19 @@ static int call2(int (*f)(const double**, double**, ff_int*, double*, int), ff_i
   return f(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0);
 }
 
+/* u as the model sees it: clipped to +-ff_u_limit with saturate_inputs = 1, as the closed loop
+ * does; returns the index of a non-finite input, or -1. */
+static int apply_inputs(ff_instance* c) {
+  const double* u = c->s.r + FF_VR_U;
+  int i;
+  for (i = 0; i < FF_NU; ++i) {
+    double lim = ff_u_limit[i];
+    if (!isfinite(u[i])) return i;
+    c->u_applied[i] = c->s.saturate ? (u[i] > lim ? lim : (u[i] < -lim ? -lim : u[i])) : u[i];
+  }
+  return -1;
+}
+
 /* Bring the output groups in `need` up to date with x. */
 static ff_status refresh(ff_instance* c, unsigned need) {
   ff_snapshot* s = &c->s;
@@ -430,7 +454,15 @@ static ff_status refresh(ff_instance* c, unsigned need) {
       s->r[FF_VR_LANG + j] = c->l_ang[j];
     }
   }
-  s->valid |= need;
+  if (need & FF_G_DERIV) {
+    int bad = apply_inputs(c);
+    if (bad >= 0)
+      return ff_log(c, FF_ERROR, "state derivatives at t = %.17g: input %s = %g is not finite", s->time,
+                    ff_name[FF_VR_U + bad], s->r[FF_VR_U + bad]);
+    if (call2(ff_state_derivative, c, s->x, c->u_applied, p, s->r + FF_VR_XDOT, NULL))
+      return ff_log(c, FF_ERROR, "evaluation of the state derivative failed");
+  }
+  s->valid |= need & ~FF_G_DERIV; /* derivatives also depend on the inputs: evaluated every time */
   return FF_OK;
 }
 
@@ -440,6 +472,7 @@ static unsigned group_of(int kind) {
     case FF_K_OUT_POSE: return FF_G_POSE;
     case FF_K_OUT_EE: return FF_G_EE;
     case FF_K_OUT_MOMENTUM: return FF_G_MOMENTUM;
+    case FF_K_OUT_DERIV: return FF_G_DERIV;
     default: return 0;
   }
 }
@@ -546,7 +579,9 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   const double* u = s->r + FF_VR_U;
   const double* p = s->r + FF_VR_P;
   double h = s->h, h_max, sub;
+
   int i, k, n_sub = 1, n_steps = 0, code;
+  if (c->model_exchange) return ff_log(c, FF_ERROR, "doStep: this instance is a Model Exchange instance");
   if (s->mode != FF_MODE_STEP)
     return ff_log(c, FF_ERROR, "doStep: the FMU is %s, not in step mode", mode_name(s->mode));
   if (!(dt > 0.0) || !isfinite(dt)) {
@@ -562,10 +597,7 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
       ff_log(c, FF_ERROR, "doStep at t = %.17g: input %s = %g is not finite", t, ff_name[FF_VR_U + i], u[i]);
       return step_error(c);
     }
-  for (i = 0; i < FF_NU; ++i) { /* the actuator limits, as the closed loop applies them */
-    double lim = ff_u_limit[i];
-    c->u_applied[i] = s->saturate ? (u[i] > lim ? lim : (u[i] < -lim ? -lim : u[i])) : u[i];
-  }
+  apply_inputs(c); /* the actuator limits, as the closed loop applies them (inputs checked finite above) */
   if (check_tunables(c) != FF_OK) return step_error(c);
   h_max = s->r[FF_VR_HMAX];
   if (h_max > 0.0 && dt > h_max) {
@@ -589,6 +621,170 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   s->h = h;
   s->time = s->r[0] = t + dt;
   s->valid = 0;
+  return FF_OK;
+}
+
+/* ----------------------------------------------------------------------- Model Exchange */
+
+void ff_set_model_exchange(ff_instance* c, int model_exchange) { c->model_exchange = model_exchange ? 1 : 0; }
+int ff_is_model_exchange(const ff_instance* c) { return c->model_exchange; }
+size_t ff_me_n_states(void) { return FF_NX; }
+
+static ff_status me_only(ff_instance* c, const char* what) {
+  if (!c->model_exchange) return ff_log(c, FF_ERROR, "%s: only for Model Exchange instances", what);
+  if (c->s.mode == FF_MODE_ERROR || c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "%s: the FMU is %s", what, mode_name(c->s.mode));
+  return FF_OK;
+}
+
+ff_status ff_me_set_time(ff_instance* c, double t) {
+  if (me_only(c, "setTime") != FF_OK) return FF_ERROR;
+  if (!isfinite(t)) return ff_log(c, FF_ERROR, "setTime: time = %g is not finite", t);
+  c->s.time = c->s.r[0] = t;
+  return FF_OK;
+}
+
+ff_status ff_me_set_states(ff_instance* c, const double x[], size_t n) {
+  size_t i;
+  if (me_only(c, "setContinuousStates") != FF_OK) return FF_ERROR;
+  if (n != FF_NX || !x) return ff_log(c, FF_ERROR, "setContinuousStates: %lu states given, the FMU has %d",
+                                      (unsigned long)n, FF_NX);
+  if (c->s.mode != FF_MODE_STEP)
+    return ff_log(c, FF_ERROR, "setContinuousStates: the FMU is %s", mode_name(c->s.mode));
+  for (i = 0; i < n; ++i)
+    if (!isfinite(x[i])) return ff_log(c, FF_ERROR, "setContinuousStates: %s = %g is not finite", ff_name[FF_VR_Q + i], x[i]);
+  memcpy(c->s.x, x, sizeof(double) * FF_NX);
+  c->s.valid = 0;
+  return FF_OK;
+}
+
+ff_status ff_me_get_states(ff_instance* c, double x[], size_t n) {
+  if (!c->model_exchange) return ff_log(c, FF_ERROR, "getContinuousStates: only for Model Exchange instances");
+  if (n != FF_NX || !x) return ff_log(c, FF_ERROR, "getContinuousStates: %lu states asked, the FMU has %d",
+                                      (unsigned long)n, FF_NX);
+  if (refresh(c, FF_G_STATE) != FF_OK) return FF_ERROR;
+  memcpy(x, c->s.x, sizeof(double) * FF_NX);
+  return FF_OK;
+}
+
+ff_status ff_me_get_derivatives(ff_instance* c, double dx[], size_t n) {
+  if (me_only(c, "getDerivatives") != FF_OK) return FF_ERROR;
+  if (n != FF_NX || !dx) return ff_log(c, FF_ERROR, "getDerivatives: %lu derivatives asked, the FMU has %d",
+                                       (unsigned long)n, FF_NX);
+  if (refresh(c, FF_G_DERIV) != FF_OK) return FF_ERROR;
+  memcpy(dx, c->s.r + FF_VR_XDOT, sizeof(double) * FF_NX);
+  return FF_OK;
+}
+
+ff_status ff_me_get_nominals(ff_instance* c, double nominals[], size_t n) {
+  size_t i;
+  if (n != FF_NX || !nominals) return ff_log(c, FF_ERROR, "getNominalsOfContinuousStates: %lu asked, the FMU has %d",
+                                             (unsigned long)n, FF_NX);
+  for (i = 0; i < n; ++i) nominals[i] = 1.0;
+  return FF_OK;
+}
+
+/* -------------------------------------------------------------- directional derivatives */
+
+/* Unknown vr -> (0: index into z = (x_dot, y); 1: a state output, index into x); -1 if not an unknown. */
+static int unknown_slot(unsigned int vr, int* is_state) {
+  if (vr >= FF_VR_XDOT && vr < FF_VR_XDOT + FF_NX) return *is_state = 0, (int)(vr - FF_VR_XDOT);
+  if (vr >= FF_VR_R0 && vr < FF_VR_R0 + FF_NY) return *is_state = 0, FF_NX + (int)(vr - FF_VR_R0);
+  if (vr >= FF_VR_Q && vr < FF_VR_Q + FF_NX) return *is_state = 1, (int)(vr - FF_VR_Q);
+  return -1;
+}
+
+/* Known vr -> (0: a state, index into x; 1: an input, index into u); -1 if not a known. */
+static int known_slot(unsigned int vr, int* is_input) {
+  if (vr >= FF_VR_Q && vr < FF_VR_Q + FF_NX) return *is_input = 0, (int)(vr - FF_VR_Q);
+  if (vr >= FF_VR_U && vr < FF_VR_U + FF_NU) return *is_input = 1, (int)(vr - FF_VR_U);
+  return -1;
+}
+
+static ff_status derivative_checks(ff_instance* c, const char* what, const unsigned int unknowns[], size_t n_unknown,
+                                   const unsigned int knowns[], size_t n_known) {
+  size_t i;
+  int flag;
+  if (c->s.mode == FF_MODE_INSTANTIATED || c->s.mode == FF_MODE_ERROR || c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "%s: the FMU is %s", what, mode_name(c->s.mode));
+  if ((n_unknown && !unknowns) || (n_known && !knowns)) return ff_log(c, FF_ERROR, "%s: NULL array", what);
+  for (i = 0; i < n_unknown; ++i)
+    if (unknown_slot(unknowns[i], &flag) < 0)
+      return ff_log(c, FF_ERROR, "%s: value reference %u is not an unknown (der(*), q_*, v_*, pose and momentum "
+                    "outputs)", what, unknowns[i]);
+  for (i = 0; i < n_known; ++i)
+    if (known_slot(knowns[i], &flag) < 0)
+      return ff_log(c, FF_ERROR, "%s: value reference %u is not a known (the states q_*, v_* and inputs u_*)", what,
+                    knowns[i]);
+  if (refresh(c, FF_G_STATE) != FF_OK) return FF_ERROR;
+  flag = apply_inputs(c);
+  if (flag >= 0)
+    return ff_log(c, FF_ERROR, "%s: input %s = %g is not finite", what, ff_name[FF_VR_U + flag],
+                  c->s.r[FF_VR_U + flag]);
+  return FF_OK;
+}
+
+/* d u_applied / d u: 0 for an input clipped at its limit, else 1 */
+static double input_gain(ff_instance* c, int i) {
+  double u = c->s.r[FF_VR_U + i];
+  return c->s.saturate && fabs(u) > ff_u_limit[i] ? 0.0 : 1.0;
+}
+
+ff_status ff_directional(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                         size_t n_known, const double seed[], double sensitivity[]) {
+  size_t i;
+  int k, flag;
+  const double* p = c->s.r + FF_VR_P;
+  if (derivative_checks(c, "getDirectionalDerivative", unknowns, n_unknown, knowns, n_known) != FF_OK) return FF_ERROR;
+  if ((n_known && !seed) || (n_unknown && !sensitivity)) return ff_log(c, FF_ERROR, "getDirectionalDerivative: NULL array");
+  memset(c->seed_x, 0, sizeof c->seed_x);
+  memset(c->seed_u, 0, sizeof c->seed_u);
+  for (i = 0; i < n_known; ++i) {
+    k = known_slot(knowns[i], &flag);
+    if (flag) c->seed_u[k] += seed[i] * input_gain(c, k);
+    else c->seed_x[k] += seed[i];
+  }
+  c->mem.arg[0] = c->s.x;
+  c->mem.arg[1] = c->u_applied;
+  c->mem.arg[2] = c->seed_x;
+  c->mem.arg[3] = c->seed_u;
+  c->mem.arg[4] = p;
+  c->mem.res[0] = c->sens_z;
+  if (ff_fmu_jvp(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0))
+    return ff_log(c, FF_ERROR, "getDirectionalDerivative: evaluation failed");
+  for (i = 0; i < n_unknown; ++i) {
+    k = unknown_slot(unknowns[i], &flag);
+    sensitivity[i] = flag ? c->seed_x[k] : c->sens_z[k];
+  }
+  return FF_OK;
+}
+
+ff_status ff_adjoint(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                     size_t n_known, const double seed[], double sensitivity[]) {
+  size_t i;
+  int k, flag;
+  const double* p = c->s.r + FF_VR_P;
+  if (derivative_checks(c, "getAdjointDerivative", unknowns, n_unknown, knowns, n_known) != FF_OK) return FF_ERROR;
+  if ((n_unknown && !seed) || (n_known && !sensitivity)) return ff_log(c, FF_ERROR, "getAdjointDerivative: NULL array");
+  memset(c->seed_z, 0, sizeof c->seed_z);
+  memset(c->seed_x, 0, sizeof c->seed_x); /* the state outputs' direct part: d q_i / d q_i = 1 */
+  for (i = 0; i < n_unknown; ++i) {
+    k = unknown_slot(unknowns[i], &flag);
+    if (flag) c->seed_x[k] += seed[i];
+    else c->seed_z[k] += seed[i];
+  }
+  c->mem.arg[0] = c->s.x;
+  c->mem.arg[1] = c->u_applied;
+  c->mem.arg[2] = c->seed_z;
+  c->mem.arg[3] = p;
+  c->mem.res[0] = c->sens_x;
+  c->mem.res[1] = c->sens_u;
+  if (ff_fmu_vjp(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0))
+    return ff_log(c, FF_ERROR, "getAdjointDerivative: evaluation failed");
+  for (i = 0; i < n_known; ++i) {
+    k = known_slot(knowns[i], &flag);
+    sensitivity[i] = flag ? c->sens_u[k] * input_gain(c, k) : c->sens_x[k] + c->seed_x[k];
+  }
   return FF_OK;
 }
 

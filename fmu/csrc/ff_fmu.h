@@ -48,6 +48,7 @@ __asm__(".symver memcpy,memcpy@GLIBC_2.2.5");
 #define FF_K_FIXED 6       /* initial state, masses and inertias */
 #define FF_K_TUNABLE 7     /* integrator settings */
 #define FF_K_CONSTANT 8    /* mass-property entries the model does not depend on */
+#define FF_K_OUT_DERIV 9   /* der(q_*), der(v_*): the state derivatives (Model Exchange) */
 
 #include "ff_model_config.h"
 
@@ -111,6 +112,26 @@ ff_status ff_no_variables(ff_instance* c, const char* type_name, const unsigned 
 
 /* Advance from t to t + dt with the inputs held constant. */
 ff_status ff_do_step(ff_instance* c, double t, double dt);
+
+/* Model Exchange (the same instance type; ff_set_model_exchange at instantiation).  The
+ * continuous states are x = (q, v) in the q_*, v_* order; their derivatives der(q_*), der(v_*). */
+void ff_set_model_exchange(ff_instance* c, int model_exchange);
+int ff_is_model_exchange(const ff_instance* c);
+ff_status ff_me_set_time(ff_instance* c, double t);
+ff_status ff_me_set_states(ff_instance* c, const double x[], size_t n);
+ff_status ff_me_get_states(ff_instance* c, double x[], size_t n);
+ff_status ff_me_get_derivatives(ff_instance* c, double dx[], size_t n);
+ff_status ff_me_get_nominals(ff_instance* c, double nominals[], size_t n);
+size_t ff_me_n_states(void);
+
+/* Directional (forward) and adjoint (reverse) derivatives of the unknowns (der(*), q_*, v_*, the
+ * pose and momentum outputs) with respect to the knowns (the states q_*, v_* and the inputs u_*),
+ * from the generated derivative code (ff_fmu_jvp / ff_fmu_vjp): sensitivity = J seed (nUnknown)
+ * or sensitivity = J^T seed (nKnown). */
+ff_status ff_directional(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                         size_t n_known, const double seed[], double sensitivity[]);
+ff_status ff_adjoint(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                     size_t n_known, const double seed[], double sensitivity[]);
 
 /* FMU state snapshots (get/set/free, serialization). */
 ff_status ff_get_state(ff_instance* c, void** state);

@@ -52,10 +52,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                         "fmi2Instantiate: allocateMemory and freeMemory callbacks are required");
     return NULL;
   }
-  if (fmuType != fmi2CoSimulation) {
+  if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) {
     if (functions->logger)
       functions->logger(functions->componentEnvironment, name, fmi2Error, "logStatusError",
-                        "fmi2Instantiate: this FMU supports co-simulation only (fmuType = fmi2CoSimulation)");
+                        "fmi2Instantiate: fmuType must be fmi2CoSimulation or fmi2ModelExchange");
     return NULL;
   }
   if (!fmuGUID || strcmp(fmuGUID, FF_INSTANTIATION_TOKEN) != 0) {
@@ -69,6 +69,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
   host->cb = *functions;
   c = ff_new(name, host, ff2_log, loggingOn, functions->allocateMemory, functions->freeMemory);
   if (!c) functions->freeMemory(host);
+  else ff_set_model_exchange(c, fmuType == fmi2ModelExchange);
   return (fmi2Component)c;
 }
 
@@ -201,8 +202,75 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
   INSTANCE
-  (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
-  return (fmi2Status)ff_unsupported(c, "fmi2GetDirectionalDerivative");
+  return (fmi2Status)ff_directional(c, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
+}
+
+/* ----------------------------------------------------------------------- model exchange */
+/* No events: event mode and continuous-time mode are one state of the core. */
+
+fmi2Status fmi2EnterEventMode(fmi2Component component) {
+  INSTANCE
+  return ff_is_model_exchange(c) ? fmi2OK : (fmi2Status)ff_log(c, FF_ERROR, "fmi2EnterEventMode: Model Exchange only");
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component component, fmi2EventInfo* eventInfo) {
+  INSTANCE
+  if (!ff_is_model_exchange(c)) return (fmi2Status)ff_log(c, FF_ERROR, "fmi2NewDiscreteStates: Model Exchange only");
+  if (!eventInfo) return (fmi2Status)ff_log(c, FF_ERROR, "fmi2NewDiscreteStates: NULL eventInfo");
+  eventInfo->newDiscreteStatesNeeded = fmi2False;
+  eventInfo->terminateSimulation = fmi2False;
+  eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+  eventInfo->valuesOfContinuousStatesChanged = fmi2False;
+  eventInfo->nextEventTimeDefined = fmi2False;
+  eventInfo->nextEventTime = 0.0;
+  return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component component) {
+  INSTANCE
+  return ff_is_model_exchange(c) ? fmi2OK
+                                 : (fmi2Status)ff_log(c, FF_ERROR, "fmi2EnterContinuousTimeMode: Model Exchange only");
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component component, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean* enterEventMode, fmi2Boolean* terminateSimulation) {
+  INSTANCE
+  (void)noSetFMUStatePriorToCurrentPoint;
+  if (enterEventMode) *enterEventMode = fmi2False;
+  if (terminateSimulation) *terminateSimulation = fmi2False;
+  return ff_is_model_exchange(c) ? fmi2OK
+                                 : (fmi2Status)ff_log(c, FF_ERROR, "fmi2CompletedIntegratorStep: Model Exchange only");
+}
+
+fmi2Status fmi2SetTime(fmi2Component component, fmi2Real time) {
+  INSTANCE
+  return (fmi2Status)ff_me_set_time(c, time);
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component component, const fmi2Real x[], size_t nx) {
+  INSTANCE
+  return (fmi2Status)ff_me_set_states(c, x, nx);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component component, fmi2Real derivatives[], size_t nx) {
+  INSTANCE
+  return (fmi2Status)ff_me_get_derivatives(c, derivatives, nx);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component component, fmi2Real eventIndicators[], size_t ni) {
+  INSTANCE
+  (void)eventIndicators;
+  return ni == 0 ? fmi2OK : (fmi2Status)ff_log(c, FF_ERROR, "fmi2GetEventIndicators: the FMU has no event indicators");
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component component, fmi2Real x[], size_t nx) {
+  INSTANCE
+  return (fmi2Status)ff_me_get_states(c, x, nx);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component component, fmi2Real x_nominal[], size_t nx) {
+  INSTANCE
+  return (fmi2Status)ff_me_get_nominals(c, x_nominal, nx);
 }
 
 /* ------------------------------------------------------------------------ co-simulation */

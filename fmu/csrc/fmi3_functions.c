@@ -91,11 +91,23 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-  (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
-  if (logMessage)
-    logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-               "fmi3InstantiateModelExchange: this FMU supports co-simulation only");
-  return NULL;
+  ff3_host* host;
+  ff_instance* c;
+  (void)resourcePath; (void)visible;
+  if (!instantiationToken || strcmp(instantiationToken, FF_INSTANTIATION_TOKEN) != 0) {
+    if (logMessage)
+      logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                 "fmi3InstantiateModelExchange: the instantiationToken does not match this FMU's modelDescription.xml");
+    return NULL;
+  }
+  host = (ff3_host*)calloc(1, sizeof(ff3_host));
+  if (!host) return NULL;
+  host->env = instanceEnvironment;
+  host->log = logMessage;
+  c = ff_new(instanceName, host, ff3_log, loggingOn, calloc, free);
+  if (!c) free(host);
+  else ff_set_model_exchange(c, 1);
+  return (fmi3Instance)c;
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -141,7 +153,8 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
   INSTANCE
-  return (fmi3Status)ff_unsupported(c, "fmi3EnterEventMode");
+  if (ff_is_model_exchange(c)) return fmi3OK; /* no events: event and continuous-time mode are one */
+  return (fmi3Status)ff_unsupported(c, "fmi3EnterEventMode (co-simulation without event mode)");
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
@@ -302,18 +315,18 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueRe
                                         const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                         size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
   INSTANCE
-  (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity;
-  (void)nSensitivity;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetDirectionalDerivative");
+  if (nSeed != nKnowns || nSensitivity != nUnknowns)
+    return (fmi3Status)ff_log(c, FF_ERROR, "fmi3GetDirectionalDerivative: nSeed must be nKnowns, nSensitivity nUnknowns");
+  return (fmi3Status)ff_directional(c, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity);
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
                                     const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                     size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
   INSTANCE
-  (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity;
-  (void)nSensitivity;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetAdjointDerivative");
+  if (nSeed != nUnknowns || nSensitivity != nKnowns)
+    return (fmi3Status)ff_log(c, FF_ERROR, "fmi3GetAdjointDerivative: nSeed must be nUnknowns, nSensitivity nKnowns");
+  return (fmi3Status)ff_adjoint(c, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity);
 }
 
 /* ------------------------------------------------------- configuration, clocks, events */
@@ -396,73 +409,83 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discrete
                                     fmi3Boolean* valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined,
                                     fmi3Float64* nextEventTime) {
   INSTANCE
-  (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-  (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-  return (fmi3Status)ff_unsupported(c, "fmi3UpdateDiscreteStates");
+  if (!ff_is_model_exchange(c)) return (fmi3Status)ff_unsupported(c, "fmi3UpdateDiscreteStates (co-simulation)");
+  if (discreteStatesNeedUpdate) *discreteStatesNeedUpdate = fmi3False;
+  if (terminateSimulation) *terminateSimulation = fmi3False;
+  if (nominalsOfContinuousStatesChanged) *nominalsOfContinuousStatesChanged = fmi3False;
+  if (valuesOfContinuousStatesChanged) *valuesOfContinuousStatesChanged = fmi3False;
+  if (nextEventTimeDefined) *nextEventTimeDefined = fmi3False;
+  if (nextEventTime) *nextEventTime = 0.0;
+  return fmi3OK;
 }
 
-/* ------------------------------------------------------------ model exchange (absent) */
+/* ------------------------------------------------------------------- model exchange */
+
+#define ME_ONLY(what) \
+  if (!ff_is_model_exchange(c)) return (fmi3Status)ff_log(c, FF_ERROR, "%s: Model Exchange instances only", what);
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
   INSTANCE
-  return (fmi3Status)ff_unsupported(c, "fmi3EnterContinuousTimeMode");
+  ME_ONLY("fmi3EnterContinuousTimeMode")
+  return fmi3OK;
 }
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation) {
   INSTANCE
-  (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-  return (fmi3Status)ff_unsupported(c, "fmi3CompletedIntegratorStep");
+  (void)noSetFMUStatePriorToCurrentPoint;
+  ME_ONLY("fmi3CompletedIntegratorStep")
+  if (enterEventMode) *enterEventMode = fmi3False;
+  if (terminateSimulation) *terminateSimulation = fmi3False;
+  return fmi3OK;
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
   INSTANCE
-  (void)time;
-  return (fmi3Status)ff_unsupported(c, "fmi3SetTime");
+  return (fmi3Status)ff_me_set_time(c, time);
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
                                    size_t nContinuousStates) {
   INSTANCE
-  (void)continuousStates; (void)nContinuousStates;
-  return (fmi3Status)ff_unsupported(c, "fmi3SetContinuousStates");
+  return (fmi3Status)ff_me_set_states(c, continuousStates, nContinuousStates);
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
                                              size_t nContinuousStates) {
   INSTANCE
-  (void)derivatives; (void)nContinuousStates;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetContinuousStateDerivatives");
+  return (fmi3Status)ff_me_get_derivatives(c, derivatives, nContinuousStates);
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators) {
   INSTANCE
-  (void)eventIndicators; (void)nEventIndicators;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetEventIndicators");
+  (void)eventIndicators;
+  return nEventIndicators == 0 ? fmi3OK
+                               : (fmi3Status)ff_log(c, FF_ERROR, "fmi3GetEventIndicators: the FMU has no event indicators");
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates) {
   INSTANCE
-  (void)continuousStates; (void)nContinuousStates;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetContinuousStates");
+  return (fmi3Status)ff_me_get_states(c, continuousStates, nContinuousStates);
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates) {
   INSTANCE
-  (void)nominals; (void)nContinuousStates;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetNominalsOfContinuousStates");
+  return (fmi3Status)ff_me_get_nominals(c, nominals, nContinuousStates);
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators) {
   INSTANCE
-  (void)nEventIndicators;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetNumberOfEventIndicators");
+  if (!nEventIndicators) return (fmi3Status)ff_log(c, FF_ERROR, "fmi3GetNumberOfEventIndicators: NULL pointer");
+  *nEventIndicators = 0;
+  return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates) {
   INSTANCE
-  (void)nContinuousStates;
-  return (fmi3Status)ff_unsupported(c, "fmi3GetNumberOfContinuousStates");
+  if (!nContinuousStates) return (fmi3Status)ff_log(c, FF_ERROR, "fmi3GetNumberOfContinuousStates: NULL pointer");
+  *nContinuousStates = ff_is_model_exchange(c) ? ff_me_n_states() : 0;
+  return fmi3OK;
 }
 
 /* -------------------------------------------------------------------- co-simulation */

@@ -36,7 +36,7 @@ from freeflyer.model.dynamics import PARAMS_PER_BODY, Layout
 from freeflyer.model.rotations import quat_rate
 
 __all__ = ["derive_derivatives", "tangent_map", "chart_rate_jacobian", "named_functions",
-           "state_jacobian_functions", "DERIVATIVE_FUNCTIONS"]
+           "fmu_derivative_functions", "DERIVATIVE_FUNCTIONS"]
 
 # Entry points of the derivative library (what :class:`freeflyer.Robot` calls); each takes the
 # mass-property vector p last, like the model library's.
@@ -183,25 +183,34 @@ def named_functions(symbolic: dict, lay: Layout, n_bodies: int, derivatives: dic
     return out
 
 
-def state_jacobian_functions(symbolic: dict, lay: Layout, prefix: str = "ff_") -> dict:
-    """Directional derivatives of the state derivative ``x_dot = (E(q) v, v_dot)`` in raw
-    coordinates (all four quaternion components, as the FMU's continuous states):
+def fmu_derivative_functions(symbolic: dict, lay: Layout, n_bodies: int, n_end_effectors: int,
+                             prefix: str = "ff_") -> dict:
+    """The FMU's directional and adjoint derivatives, of ``z = (x_dot, y)`` with respect to
+    ``(x, u)`` in raw coordinates (the quaternion's four components, as the FMU's continuous
+    states q, v):
 
-    * ``state_jvp(x, u, dx, du, p) -> d x_dot`` (nq+nv,): forward mode,
-      ``dx_dot = (d x_dot/d x) dx + (d x_dot/d u) du``;
-    * ``state_vjp(x, u, w, p) -> (w^T d x_dot/d x (nq+nv,), w^T d x_dot/d u (nu,))``: reverse mode.
+    ``y`` are the FMU's pose and momentum outputs in value-reference order: spacecraft CM
+    position r0 (3), attitude T0 row-major (9), end-effector positions (3 each), P (3), L (3).
+    (The state outputs q_*, v_* are x itself; the C wrapper takes their derivatives from the seed.)
 
-    What the FMU's ``GetDirectionalDerivative`` / ``GetAdjointDerivative`` serve.
+    * ``fmu_jvp(x, u, dx, du, p) -> dz`` (nq+nv + ny,): ``dz = dz/dx dx + dz/du du``
+    * ``fmu_vjp(x, u, wz, p) -> (wx (nq+nv,), wu (nu,))``: ``w^T dz/d(x, u)``
     """
     nq, nv, nu = lay.nq, lay.nv, lay.nu
     n_p = symbolic["forward_dynamics"].size1_in(3)
     x, u, p = ca.SX.sym("x", nq + nv), ca.SX.sym("u", nu), ca.SX.sym("p", n_p)
-    dx, du, w = ca.SX.sym("dx", nq + nv), ca.SX.sym("du", nu), ca.SX.sym("w", nq + nv)
-    xdot = ca.vertcat(symbolic["configuration_rate"](x[:nq], x[nq:], p),
-                      symbolic["forward_dynamics"](x[:nq], x[nq:], u, p))
+    q, v = x[:nq], x[nq:]
+    xdot = ca.vertcat(symbolic["configuration_rate"](q, v, p), symbolic["forward_dynamics"](q, v, u, p))
+    pos, rot = symbolic["body_poses"](q, p)
+    T0_row_major = [rot[0, 3 * j + i] for i in range(3) for j in range(3)]
+    ee_pos, _ = symbolic["end_effector_poses"](q, p)
+    P, L = symbolic["momentum"](q, v, p)
+    y = ca.vertcat(pos[0, :].T, *T0_row_major, *[ee_pos[e, :].T for e in range(n_end_effectors)], P, L)
+    z = ca.vertcat(xdot, y)
     xu = ca.vertcat(x, u)
-    jvp = ca.jtimes(xdot, xu, ca.vertcat(dx, du))
-    vjp = ca.jtimes(xdot, xu, w, True)
-    return {"state_jvp": ca.Function(prefix + "state_jvp", [x, u, dx, du, p], [ca.densify(jvp)], {"cse": True}),
-            "state_vjp": ca.Function(prefix + "state_vjp", [x, u, w, p],
-                                     [ca.densify(vjp[:nq + nv]), ca.densify(vjp[nq + nv:])], {"cse": True})}
+    dx, du, wz = ca.SX.sym("dx", nq + nv), ca.SX.sym("du", nu), ca.SX.sym("wz", z.shape[0])
+    jvp = ca.jtimes(z, xu, ca.vertcat(dx, du))
+    vjp = ca.jtimes(z, xu, wz, True)
+    return {"fmu_jvp": ca.Function(prefix + "fmu_jvp", [x, u, dx, du, p], [ca.densify(jvp)], {"cse": True}),
+            "fmu_vjp": ca.Function(prefix + "fmu_vjp", [x, u, wz, p],
+                                   [ca.densify(vjp[:nq + nv]), ca.densify(vjp[nq + nv:])], {"cse": True})}
