@@ -190,16 +190,15 @@ def test_co_simulation_directional_derivatives_of_outputs(robots, version):
 
 
 def test_model_exchange_refuses_co_simulation_calls_and_the_reverse(robots):
-    from fmpy.fmi1 import FMICallException
-
     me, _ = _instance(cached_fmu("pm_planar_3arm", 2), 2, "ME")
     cs, _ = _instance(cached_fmu("pm_planar_3arm", 2), 2, "CS")
     try:
         do_step = me.dll.fmi2DoStep  # FMPy binds no doStep for ME instances: call the binary's
         do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
         assert do_step(me.component, 0.0, 1e-3, 1) == 3  # fmi2Error
-        with pytest.raises(FMICallException):
-            cs.fmi2GetDerivatives(cs.component, (ctypes.c_double * 16)(), 16)
+        get_derivatives = cs.dll.fmi2GetDerivatives
+        get_derivatives.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double), ctypes.c_size_t]
+        assert get_derivatives(cs.component, (ctypes.c_double * 16)(), 16) == 3
     finally:
         for f in (me, cs):
             f.terminate()
