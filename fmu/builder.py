@@ -203,6 +203,16 @@ def _tool_version() -> str:
         return "0+unknown"
 
 
+def model_functions(robot: Robot) -> dict:
+    """The CasADi Functions compiled into the FMU's ``model.c``: the model (FMU_FUNCTIONS) plus
+    its directional and adjoint derivatives (``ff_fmu_jvp``, ``ff_fmu_vjp``) for Model Exchange
+    and co-simulation importers that linearise -- one derivation, as the library's."""
+    functions = {k: robot.symbolic[k] for k in FMU_FUNCTIONS}
+    functions.update(fmu_derivative_functions(robot.symbolic, Layout(robot.planar, len(robot.joint_names)),
+                                              len(robot.body_names), len(robot.end_effector_names)))
+    return functions
+
+
 def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float = 1e-12) -> FMUPackage:
     """Generate the sources and model description of ``robot``'s FMU (no compilation)."""
     version = parse_version(version)
@@ -211,12 +221,7 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
             raise FMUBuildError(f"{key}: must be a number > 0 (got {val!r})")
     ident = model_identifier(robot)
     layout = model_variables(robot, ident, rtol=float(rtol), atol=float(atol))
-    # the model, plus its directional/adjoint derivatives (ff_fmu_jvp, ff_fmu_vjp) for Model
-    # Exchange and co-simulation importers that linearise: one derivation, as the library's
-    functions = {k: robot.symbolic[k] for k in FMU_FUNCTIONS}
-    functions.update(fmu_derivative_functions(robot.symbolic, Layout(robot.planar, len(robot.joint_names)),
-                                              len(robot.body_names), len(robot.end_effector_names)))
-    model_c = codegen.generate_source(functions, prefix=ident)
+    model_c = codegen.generate_source(model_functions(robot), prefix=ident)
     sources: dict[str, str | bytes] = {
         "model.c": _HIDDEN + model_c,
         "ff_integrator.c": codegen.integrator_source(),

@@ -117,8 +117,11 @@ def test_archive_carries_binary_sources_and_the_generated_model(fmu_path, robots
     with zipfile.ZipFile(path) as zf:
         model_c = zf.read("sources/model.c").decode()
         integrator_c = zf.read("sources/ff_integrator.c").decode()
-    expected = codegen.generate_source({k: robot.symbolic[k] for k in FMU_FUNCTIONS}, prefix="freeflyer_pm_planar_3arm")
-    from freeflyer.fmu.builder import _HIDDEN  # the visibility prelude: internal symbols hidden
+    from freeflyer.fmu.builder import _HIDDEN, model_functions  # the visibility prelude: internal symbols hidden
+
+    functions = model_functions(robot)  # the model and its directional/adjoint derivatives
+    assert set(FMU_FUNCTIONS) | {"fmu_jvp", "fmu_vjp"} == set(functions)
+    expected = codegen.generate_source(functions, prefix="freeflyer_pm_planar_3arm")
 
     assert model_c == _HIDDEN + expected
     assert integrator_c == codegen.integrator_source()

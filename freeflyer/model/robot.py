@@ -243,6 +243,9 @@ class Robot:
     def _u(self, u):
         return _as_vector(u, self.nu, "u")
 
+    def _a(self, a):
+        return _as_vector(a, self.nv, "a")
+
     # The hot paths call the generated C directly (it checks argument sizes); the Python
     # checks run only when it refuses a call, to convert the arguments or explain the refusal.
     def mass_matrix(self, q) -> np.ndarray:
@@ -352,7 +355,7 @@ class Robot:
         ``u = J_Q^-T (H a + C)``, P&M Eq. (9), (10), (14); N (thruster force, spacecraft frame),
         N m (thruster torque about the spacecraft CM, spacecraft frame; joint torques).
         ``forward_dynamics(q, v, inverse_dynamics(q, v, a)) == a``."""
-        return self._deriv("inverse_dynamics")(self._q(q), self._v(v), _as_vector(a, self.nv, "a"))
+        return self._call_deriv("inverse_dynamics", (self._q, self._v, self._a), q, v, a)
 
     def inverse_dynamics_batch(self, Q, V, A) -> np.ndarray:
         """:meth:`inverse_dynamics` of many states at once: Q (n, nq), V (n, nv), A (n, nv) ->
@@ -362,13 +365,21 @@ class Robot:
 
     def _unstack(self, flat: np.ndarray, shapes) -> tuple[np.ndarray, ...]:
         """Split the column-major stacked matrices of a derivative entry point; flat is
-        (size,) or (n, size)."""
+        (size,) or (n, size), a fresh array, so the blocks are views of it (no copies)."""
         out, k = [], 0
         for r, c in shapes:
-            block = flat[..., k:k + r * c]
-            out.append(block.reshape(*flat.shape[:-1], c, r).swapaxes(-1, -2).copy())
+            out.append(flat[..., k:k + r * c].reshape(*flat.shape[:-1], c, r).swapaxes(-1, -2))
             k += r * c
         return tuple(out)
+
+    def _call_deriv(self, name: str, checks, *args) -> np.ndarray:
+        """Hot path: the generated C checks the argument sizes; the Python checks run only
+        when it refuses a call (to convert the arguments or explain the refusal)."""
+        fn = self._df.get(name) or self._deriv(name)
+        try:
+            return fn(*args)
+        except (ValueError, TypeError, BufferError):
+            return fn(*(check(a) for check, a in zip(checks, args)))
 
     def forward_dynamics_derivatives(self, q, v, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact derivatives of :meth:`forward_dynamics` ``a = v_dot`` (P&M Eq. 10):
@@ -379,9 +390,9 @@ class Robot:
         rotation about spacecraft-frame axes; planar: a plain difference of q), so its columns
         are ordered like v.  Units follow: 1/s^2 per m or rad, 1/s, 1/(kg) or 1/(kg m^2).
         """
-        flat = self._deriv("forward_dynamics_derivatives")(self._q(q), self._v(v), self._u(u))
-        nv, nu = self.nv, self.nu
-        return self._unstack(flat, [(nv, nv), (nv, nv), (nv, nu)])
+        flat = self._call_deriv("forward_dynamics_derivatives", (self._q, self._v, self._u), q, v, u)
+        nv, k = self.nv, self.nv * self.nv
+        return flat[:k].reshape(nv, nv).T, flat[k:2 * k].reshape(nv, nv).T, flat[2 * k:].reshape(self.nu, nv).T
 
     def forward_dynamics_derivatives_batch(self, Q, V, U) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`forward_dynamics_derivatives` of n states at once: (n, nv, nv), (n, nv, nv),
@@ -396,9 +407,9 @@ class Robot:
         """Exact derivatives of :meth:`inverse_dynamics`: ``(du/dq (nu, nv), du/dv (nu, nv),
         du/da (nu, nv))``, ``du/dq`` on the configuration manifold as in
         :meth:`forward_dynamics_derivatives`; ``du/da = J_Q^-T H``."""
-        flat = self._deriv("inverse_dynamics_derivatives")(self._q(q), self._v(v), _as_vector(a, self.nv, "a"))
-        nv, nu = self.nv, self.nu
-        return self._unstack(flat, [(nu, nv), (nu, nv), (nu, nv)])
+        flat = self._call_deriv("inverse_dynamics_derivatives", (self._q, self._v, self._a), q, v, a)
+        nv, nu, k = self.nv, self.nu, self.nu * self.nv
+        return flat[:k].reshape(nv, nu).T, flat[k:2 * k].reshape(nv, nu).T, flat[2 * k:].reshape(nv, nu).T
 
     def inverse_dynamics_derivatives_batch(self, Q, V, A) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`inverse_dynamics_derivatives` of n states at once: three (n, nu, nv) arrays."""
