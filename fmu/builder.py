@@ -52,13 +52,15 @@ _FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform
 _FMI_HEADER_DIR = Path(fmpy.__file__).resolve().parent / "c-code"  # the standard headers FMPy ships
 # The Python plant's optimisation flags (so both compile the model alike), C99, and only the FMI
 # functions exported.
-CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden"]
+CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden", "-DFF_PIN_GLIBC_BASELINE"]
 # model.c's functions (ff_state_derivative, ...) are internal: hidden in the source itself, so a
 # rebuild from sources/ without -fvisibility=hidden exports only the fmi* API (see ff_fmu.h).
 # The C library's declarations come first: they must keep their default visibility.
 # Oldest glibc the binary needs: pow and memcpy bound to their GLIBC_2.2.5 versions (see ff_fmu.h).
+# Only in the binary built here (-DFF_PIN_GLIBC_BASELINE, with -lm): a rebuild from sources/ by a
+# tool that does not link libm (FMPy's CMake) cannot bind a versioned pow, and uses its defaults.
 GLIBC_BASELINE_VERSION = "2.2.5"
-GLIBC_BASELINE = ("#if defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)\n"
+GLIBC_BASELINE = ("#if defined(FF_PIN_GLIBC_BASELINE) && defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)\n"
                   '__asm__(".symver pow,pow@GLIBC_2.2.5");\n__asm__(".symver memcpy,memcpy@GLIBC_2.2.5");\n#endif\n')
 _HIDDEN = ("/* freeflyer: internal to the FMU (only fmi2* / fmi3* are exported) */\n"
            "#include <math.h>\n#include <stdlib.h>\n#include <string.h>\n"

@@ -30,8 +30,9 @@
 /* glibc baseline: bind pow and memcpy to their oldest x86-64 versions (GLIBC_2.2.5) rather than
  * the ones a new toolchain picks (pow@GLIBC_2.29, memcpy@GLIBC_2.14), so the binary loads on
  * glibc >= 2.2.5 systems (RHEL 7/8 era).  Every other libc/libm symbol the FMU uses is already
- * GLIBC_2.2.5.  Same text in the head of model.c (fmu/builder.py). */
-#if defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)
+ * GLIBC_2.2.5.  Same text in the head of model.c (fmu/builder.py).  Only when the builder asks
+ * (-DFF_PIN_GLIBC_BASELINE, linking -lm): a rebuild that does not link libm cannot bind them. */
+#if defined(FF_PIN_GLIBC_BASELINE) && defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)
 __asm__(".symver pow,pow@GLIBC_2.2.5");
 __asm__(".symver memcpy,memcpy@GLIBC_2.2.5");
 #endif
