@@ -704,7 +704,9 @@ class _ModelCode:
             raw = codegen.load_library(prefix, key)
             if raw is not None:
                 return raw
-            return codegen.build_library(self.derivative_functions, prefix, key)
+            with codegen.build_lock(prefix, key):  # another process building it: wait, then load
+                raw = codegen.load_library(prefix, key)
+                return raw if raw is not None else codegen.build_library(self.derivative_functions, prefix, key)
         return {k: _CasadiCall(f) for k, f in self.derivative_functions.items()}
 
     @cached_property
