@@ -19,7 +19,8 @@ class ControlError(RuntimeError):
 
 
 def wrap_angle(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+    """``a`` (rad) wrapped to (-pi, pi]: the signed short way round (+pi, not -pi, for a half turn)."""
+    return np.pi - (np.pi - np.asarray(a)) % (2 * np.pi)
 
 
 @dataclass(frozen=True)
