@@ -50,7 +50,9 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     if control_dt <= 0 or output_dt <= 0 or abs(ratio - round(ratio)) > 1e-9:
         raise ValueError(f"sim.output_rate must divide sim.control_rate (control_dt={control_dt}, output_dt={output_dt})")
     every = int(round(ratio))
-    n_steps = int(round(t_final / control_dt))
+    # enough control steps to reach t_final (the last may pass it by less than one step); the
+    # 1e-9 absorbs the rounding of t_final / control_dt (0.29 / 0.01 = 28.999999999999996)
+    n_steps = max(int(np.ceil(t_final / control_dt - 1e-9)), 0)
     q, v = scenario.initial_state()
     x = np.concatenate([q, v])
     nq = plant.nq
@@ -85,7 +87,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             if c and result.saturation_counts[name] == 0:
                 _LOG.info("t = %.3f s: actuator %s saturated at its limit", t, name)
             result.saturation_counts[name] += int(c)
-        if k % every == 0:
+        if k % every == 0 or k == n_steps:   # the final state is always a sample: the run's end
             row = {"t": t, "phase": phase}
             row.update({f"q_{n}": val for n, val in zip(plant.coordinate_names, q)})
             row.update({f"v_{n}": val for n, val in zip(plant.velocity_names, v)})

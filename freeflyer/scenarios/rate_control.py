@@ -15,7 +15,8 @@ from freeflyer.control.free_floating import (ATTITUDE_MODES, FreeFloatingError, 
 from freeflyer.planning.chase import QuinticSegment
 from freeflyer.model.rotations import np_matrix_to_euler, np_quat_to_matrix
 
-__all__ = ["JointMotion", "LineTask", "RMRCSettings", "run_joint_motion", "run_line", "simulate_dynamic_joint_motion"]
+__all__ = ["JointMotion", "LineTask", "RMRCSettings", "run_joint_motion", "run_line", "sample_times",
+           "simulate_dynamic_joint_motion"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,13 @@ class RMRCSettings:
     damping: float = 0.05                # DLS damping at zero manipulability
 
 
+def sample_times(t_final: float, output_dt: float) -> np.ndarray:
+    """Output times (s): every whole multiple of ``output_dt`` before ``t_final``, then ``t_final``
+    itself, so a run always ends at ``t_final`` (0.29 s at 20 Hz: 0, 0.05, ..., 0.25, 0.29)."""
+    n = max(int(np.ceil(t_final / output_dt - 1e-9)), 0)   # 1e-9: t_final / dt's rounding
+    return np.append(np.arange(n) * output_dt, float(t_final))
+
+
 def _base_columns(robot, q, v, q0):
     R = np_quat_to_matrix(q[3:7])
     R0 = np_quat_to_matrix(q0[3:7])
@@ -100,7 +108,7 @@ def run_joint_motion(robot, motion: JointMotion, q0, t_final, output_dt, *, L0=N
         omega = base_rates_from_joint_rates(robot, q, theta_dot, L0)
         return free_floating_velocity(robot, q, theta_dot, omega, P0)
 
-    t_eval = np.arange(0.0, t_final + 0.5 * output_dt, output_dt)
+    t_eval = sample_times(t_final, output_dt)
     ts, qs, error = integrate_rates(robot, np.asarray(q0, float), v_of, t_final, t_eval)
     ee = robot.end_effector_names[0]
     rows = []
@@ -173,7 +181,7 @@ def run_line(robot, task: LineTask, settings: RMRCSettings, t_final, output_dt, 
         c = command(t, q)
         return free_floating_velocity(robot, q, c.theta_dot, c.omega_I, P0)
 
-    t_eval = np.arange(0.0, t_final + 0.5 * output_dt, output_dt)
+    t_eval = sample_times(t_final, output_dt)
     ts, qs, error = integrate_rates(robot, q0, v_of, t_final, t_eval)
     rows = []
     for t, q in zip(ts, qs):
