@@ -26,6 +26,19 @@ def _json(meta: dict, key: str, default):
         return default
 
 
+def _overrides_of(folder: Path) -> list[str]:
+    """The overrides a run's folder is named by (Hydra's override_dirname with item_sep "/"):
+    the parts from the first ``key=value`` one on; a part without "=" after it is the rest of a
+    value that contains "/" (``scenario.name=uy/capture``). Parts before it are the sweep folder."""
+    out: list[str] = []
+    for part in folder.parts:
+        if "=" in part:
+            out.append(part)
+        elif out:
+            out[-1] = f"{out[-1]}/{part}"
+    return out
+
+
 def convert_old_layout(old_dir, new_dir) -> dict[str, int]:
     """Convert every ``results.parquet`` under ``old_dir``; returns counts by status (and
     ``unreadable`` for files that could not be read, which are listed on stderr)."""
@@ -44,7 +57,7 @@ def convert_old_layout(old_dir, new_dir) -> dict[str, int]:
             status = "error"
         info = {"status": status, "message": message, "saturation_counts": _json(meta, "saturation_counts", {}),
                 "capture_start": _json(meta, "capture_start", {}), "replans": _json(meta, "replans", [])}
-        overrides = [p for p in path.parent.relative_to(old_dir).parts if "=" in p]
+        overrides = _overrides_of(path.parent.relative_to(old_dir))
         if len(frame) and frame["t"].notna().any():
             records.write_run(new_dir, cfg, frame, info, overrides=overrides, config_yaml=meta["config"])
         else:

@@ -33,6 +33,7 @@ IDENTITY_KEYS = ("scenario_name", "robot_name", "controller_name", "controller_a
 _RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
 _CACHE = Path(records.HIDDEN_DIR, "run_table.parquet")   # see _run_table
 _SAMPLES_GLOB = f"{records.SAMPLES_DIR}/*/*/*/*.parquet"
+_KEY_COLUMNS = ("_mtime_ns", "_size", "_ino", "_ctime_ns")   # a cached row is kept while all four match (_listing)
 
 
 # integer parameters stay integers when some runs have none (a config that did not compose)
@@ -132,10 +133,13 @@ def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[s
     return table.append_column("_path", pa.array([str(Path(n).relative_to(base)) for n in good], pa.string()))
 
 
-def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
-    """relative path -> (mtime_ns, size, inode) of every run record (fixed depth: three partition
-    folders). A rewritten record is a new file (atomic rename): its inode changes even where the
-    filesystem's mtime is coarse."""
+def _listing(root: Path) -> dict[str, tuple[int, int, int, int]]:
+    """relative path -> (mtime_ns, size, inode, ctime_ns) of every run record (fixed depth: three
+    partition folders). A record rewritten under its name is a new file (atomic rename: a new inode
+    even where the filesystem's mtime is coarse) or, written in place by another tool, keeps its
+    inode and may keep its size and mtime (``touch -d``, ``cp -p``): its ctime changes still, and
+    no tool can set it back. (A content hash would also catch a rewrite within one tick of a
+    coarse ctime, at the price of reading every record on every call.)"""
     out = {}
     base = root / records.RUNS_DIR
 
@@ -152,7 +156,7 @@ def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
                     if e.name.endswith(".parquet") and not e.name.startswith((".", "_")):
                         st = e.stat()
                         out[f"{robot.name}/{scenario.name}/{controller.name}/{e.name}"] = (
-                            st.st_mtime_ns, st.st_size, st.st_ino)
+                            st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns)
     return out
 
 
@@ -161,7 +165,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
 
     Reading 10 000 one-row files costs ~1 ms each (72 column chunks per file), so the table is
     kept in ``<root>/.hydra/run_table.parquet``, where Parquet readers do not look: each call lists
-    the records (name, mtime, size, inode) and reads only those that are new or changed since the
+    the records (name, mtime, size, inode, ctime) and reads only those that are new or changed since the
     cache was written (a sweep's summary refreshes it). The cache is never trusted beyond that
     check; a results folder that cannot be written just goes without."""
     listing = _listing(root)
@@ -176,7 +180,8 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
     keep, seen = [], set()
     if cached is not None:
         for i, key in enumerate(zip(cached.column("_path").to_pylist(), cached.column("_mtime_ns").to_pylist(),
-                                    cached.column("_size").to_pylist(), cached.column("_ino").to_pylist())):
+                                    cached.column("_size").to_pylist(), cached.column("_ino").to_pylist(),
+                                    cached.column("_ctime_ns").to_pylist())):
             path = key[0]
             if listing.get(path) == key[1:]:
                 keep.append(i)
@@ -189,6 +194,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
         table = table.append_column("_size", pa.array([listing[p][1] for p in names], pa.int64()))
         table = table.append_column("_ino", pa.array([listing[p][2] for p in names], pa.int64()))
+        table = table.append_column("_ctime_ns", pa.array([listing[p][3] for p in names], pa.int64()))
         parts.append(table.select(_cache_schema().names))
     full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
     full = full.sort_by("_path")
@@ -197,13 +203,14 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
             write_table_atomic(cache_path, full)
         except OSError:
             pass
-    return full.drop_columns(["_path", "_mtime_ns", "_size", "_ino"])
+    return full.drop_columns(["_path", *_KEY_COLUMNS])
 
 
 def _cache_schema() -> pa.Schema:
     schema = records.run_schema()
-    for name, t in (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64())):
-        schema = schema.append(pa.field(name, t))
+    schema = schema.append(pa.field("_path", pa.string()))
+    for name in _KEY_COLUMNS:
+        schema = schema.append(pa.field(name, pa.int64()))
     return schema
 
 
