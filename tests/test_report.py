@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
@@ -218,20 +219,47 @@ def test_uy_fig5_line_and_rates(df):
     assert c.get_ylabel() == "joint rate (deg/s)" and d.get_ylabel() == "base rotation (deg)"
 
 
+def _with_more_seeds(df, factors=(1.5, 3.0, 7.0, 0.4)):
+    """``df`` plus, for each recorded pm_capture run, copies as seeds 1, 2, ... with the EE error
+    and the thrust scaled by ``factors``: several seeds a level, so the 95th percentile is not the
+    median (the real runs are one seed a level)."""
+    base = df[(df["scenario_name"] == "pm_capture") & (df["uncertainty_seed"] == 0)]
+    extra = []
+    for k, f in enumerate(factors, start=1):
+        copy = base.copy()
+        copy["run"] = copy["run"] + f"-seed{k}"
+        copy["uncertainty_seed"] = k
+        for col in ("ee_pos_err_arm1_ee", "u_f_x", "u_f_y"):
+            copy[col] = copy[col] * f
+        extra.append(copy)
+    return pd.concat([df, *extra], ignore_index=True)
+
+
 def test_monte_carlo_figure_and_table(df):
-    table = report.monte_carlo_table(df)
+    many = _with_more_seeds(df)
+    table = report.monte_carlo_table(many)
     mb1 = table[table["controller"] == "mb1"].sort_values("level")
-    assert mb1["level"].tolist() == [0.0, 0.1] and mb1["ok"].tolist() == [1, 1]
-    run = _run(df, scenario__name="pm_capture", controller__name="mb1", uncertainty__level=0.0)
-    assert mb1["peak_ee_err_median"].iloc[0] == pytest.approx(run["ee_pos_err_arm1_ee"].max())
-    f = np.hypot(run["u_f_x"], run["u_f_y"]).to_numpy()
-    assert mb1["effort_median"].iloc[0] == pytest.approx(np.trapezoid(f, run["t"].to_numpy()))
-    fig = report.fig_mc_uncertainty(df)
+    assert mb1["level"].tolist() == [0.0, 0.1] and mb1["ok"].tolist() == [5, 5]
+    for level, row in zip(mb1["level"], mb1.itertuples()):
+        peaks, efforts = [], []
+        for seed in range(5):
+            run = _run(many, scenario__name="pm_capture", controller__name="mb1", uncertainty__level=level,
+                       uncertainty__seed=seed)
+            peaks.append(run["ee_pos_err_arm1_ee"].max())
+            efforts.append(np.trapezoid(np.hypot(run["u_f_x"], run["u_f_y"]).to_numpy(), run["t"].to_numpy()))
+        assert row.peak_ee_err_median == pytest.approx(np.median(peaks))
+        assert row.peak_ee_err_p95 == pytest.approx(np.percentile(peaks, 95))
+        assert row.effort_median == pytest.approx(np.median(efforts))
+        assert row.effort_p95 == pytest.approx(np.percentile(efforts, 95))
+        assert row.peak_ee_err_p95 > 1.5 * row.peak_ee_err_median   # the data tells the two apart
+    fig = report.fig_mc_uncertainty(many)
     a, b, c = fig.axes
     _assert_units(fig)
     x, y = _line(a, "MB1 median")
     np.testing.assert_allclose(x, [0.0, 10.0])
     np.testing.assert_allclose(y, mb1["peak_ee_err_median"].to_numpy() * 1e3)
+    x, y = _line(a, "MB1 95th pct")
+    np.testing.assert_allclose(y, mb1["peak_ee_err_p95"].to_numpy() * 1e3)
     assert len(_data_lines(a)) == 4   # median and 95th percentile of MB1 and TJ
 
 
