@@ -1,5 +1,6 @@
-"""Every claim can fail: one synthetic dataset on which every rule holds, and per claim a
-doctoring of that dataset -- a plausible wrong result -- that must make the claim not hold.
+"""Every claim can fail on any one of its conditions: one synthetic dataset on which every rule
+holds, and per claim and per condition of its rule a doctoring of that dataset -- a plausible
+wrong result violating that condition only -- that must make the claim not hold.
 
 The synthetic runs are inputs of the rules (shapes chosen to sit inside each rule's band), not
 results: the claims are reproduced by the main job; here only the rules are tested.
@@ -179,18 +180,6 @@ def _no_error_growth(df, extras):
     df.loc[m, "sc_att_err"] = 1e-5
 
 
-def _ops(key, fn):
-    def f(df, extras):
-        for r in extras["table1"]["operations"]:
-            r[key] = fn(r["N"])
-    return f
-
-
-def _mc_flat(df, extras):
-    df.loc[_rows(df, run="pm/mb1/l2"), "ee_pos_err_arm1_ee"] = df.loc[_rows(df, run="pm/mb1/l0"),
-                                                                       "ee_pos_err_arm1_ee"].to_numpy()
-
-
 def _l_drift(df, extras):
     m = _rows(df, run="uy/deploy")
     df.loc[m, "L_z"] = 1e-3 * T
@@ -205,45 +194,153 @@ def _jstar_slow(df, extras):
     extras["jstar_convergence"]["gaps"] = [0.4 / np.sqrt(s) for s in (1.0, 10.0, 100.0, 1000.0)]
 
 
-# claim id -> a plausible wrong result that must make it not hold
-DOCTORED = {
-    "pm_fig7_ee_error_ratio": _scale("ee_pos_err_arm1_ee", 4.0, scenario__name="pm_capture", controller__name="mb1"),
-    "pm_fig7_mb1_chase_error_small": lambda df, ex: df.__setitem__(
-        "ee_pos_err_arm1_ee", np.where(_rows(df, scenario__name="pm_capture", controller__name="mb1")
-                                       & (df["phase"] == "chase").to_numpy(), 1e-4, df["ee_pos_err_arm1_ee"])),
-    "pm_fig7_thrusters_same": _scale("u_f_x", 1.5, run="pm/tj/0"),
-    "pm_fig7_joint_torques_lower": _scale("u_arm1_joint2", 3.0, run="pm/mb1/0"),
-    "pm_fig7_errors_vanish": lambda df, ex: df.loc.__setitem__(
-        (df.index[_rows(df, run="pm/tj/0")][-1], "ee_pos_err_arm1_ee"), 1e-3),
-    "pm_mb1_mb2_identical": _mb2_is_mb1,
-    "pm_fig5_symmetric_grasp": _scale("u_n_z", 0.5, run="pm/fig5"),
-    "pm_fig6_lower_thrust": _set("u_f_x", 1.0, run="pm/fig6"),
-    "pm_fig6_lower_torque": _scale("u_n_z", 0.1, run="pm/fig6"),
-    "pm_fig6_less_ee_error": _scale("ee_pos_err_arm1_ee", 0.6, run="pm/fig6"),
-    "pm_fig2_singularity": _mb1_sing_ok,
-    "pm_fig2_error_grows": _no_error_growth,
-    "pm_table1_cost_growth": _ops("law_mb1_mul", lambda N: 20 * N ** 2),
-    "pm_mc_model_error": _mc_flat,
-    "pm_tj_comparable_under_uncertainty": _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2"),
-    "pm_spatial_exact_tracking": _scale("ee_pos_err_arm2_ee", 10.0, run="sp/mb2/0.0"),
-    "pm_spatial_tj_vs_mb1": _scale("ee_pos_err_arm1_ee", 0.1, run="sp/tj/0.1"),
-    "uy_a1_attitude_change": _scale("base_rotation", 0.01, run="uy/deploy"),
-    "uy_a1_momentum_conserved": _l_drift,
-    "uy_a2_cyclic_attitude_change": _scale("base_rotation", 0.01, run="uy/cyclic"),
-    "uy_b_line_tracking": _set("ee_pos_err_hand", 1e-3, run="uy/line"),
-    "uy_c1_attitude_held": _c1_unbalanced,
-    "uy_c2_roll_free": _set("base_gamma", 0.0, run="uy/c2"),
-    "uy_c2_less_counter_momentum": _scale("lc_x", 10.0, run="uy/c2"),
-    "uy_jstar_fixed_base_limit": _jstar_slow,
+def _set_where(col, value, when, **keys):
+    """``col`` = value on the rows of ``keys`` where ``when(t)`` (a time window of the run)."""
+    def f(df, extras):
+        m = _rows(df, **keys) & when(df["t"].to_numpy())
+        df.loc[m, col] = value
+    return f
+
+
+def _at_sample(col, value, index, **keys):
+    """``col`` = value at one sample (``index`` into the run's rows) of the run of ``keys``."""
+    def f(df, extras):
+        df.loc[df.index[_rows(df, **keys)][index], col] = value
+    return f
+
+
+def _all(*doctorings):
+    def f(df, extras):
+        for d in doctorings:
+            d(df, extras)
+    return f
+
+
+def _scaled_after(col, factor, t0, **keys):
+    def f(df, extras):
+        m = _rows(df, **keys) & (df["t"].to_numpy() >= t0)
+        df.loc[m, col] *= factor
+    return f
+
+
+def _sing_message(text):
+    def f(df, extras):
+        df.loc[_rows(df, run="sing/mb1"), "message"] = text
+    return f
+
+
+def _ops_planar(key, fn):
+    """Operation counts of the planar family only: the rule must hold for every family."""
+    def f(df, extras):
+        for r in extras["table1"]["operations"]:
+            if r["family"] == "planar":
+                r[key] = fn(r)
+    return f
+
+
+def _mb2_status(status):
+    def f(df, extras):
+        df.loc[_rows(df, run="sing/mb2"), "status"] = status
+    return f
+
+
+def _jstar(gaps):
+    def f(df, extras):
+        extras["jstar_convergence"]["gaps"] = gaps
+    return f
+
+
+def _c1_no_counter_momentum(df, extras):
+    m = _rows(df, run="uy/c1")
+    for a in "xyz":
+        df.loc[m, f"lc_{a}"] = 0.0
+        df.loc[m, f"L_{a}"] = 0.0
+
+
+_PM_MB1 = dict(scenario__name="pm_capture", controller__name="mb1")
+_EARLY, _LATE = (lambda t: t < 5.0), (lambda t: t >= 12.0)
+_SCALES = (1.0, 10.0, 100.0, 1000.0)
+
+# claim id -> {condition of its rule: a doctoring of the baseline that violates that condition
+# and, as far as the data allow, no other}. Each must make the claim not hold: a rule that
+# dropped (or widened) any one of its conditions would let that doctoring pass.
+CONDITIONS = {
+    "pm_fig7_ee_error_ratio": {"median >= 30": _scale("ee_pos_err_arm1_ee", 4.0, **_PM_MB1),
+                               "median <= 50": _scale("ee_pos_err_arm1_ee", 0.5, **_PM_MB1)},
+    "pm_fig7_mb1_chase_error_small": {"chase/capture <= 0.1": lambda df, ex: df.__setitem__(
+        "ee_pos_err_arm1_ee", np.where(_rows(df, **_PM_MB1) & (df["phase"] == "chase").to_numpy(), 1e-4,
+                                       df["ee_pos_err_arm1_ee"]))},
+    "pm_fig7_thrusters_same": {
+        "peak ratio <= 1.25": _at_sample("u_f_x", 30.0, 40, run="pm/tj/0"),   # one sample, t = 2 s: the effort barely moves
+        "peak ratio >= 0.8": _all(_set_where("u_f_x", 14.0, _EARLY, run="pm/tj/0"),
+                                  _set_where("u_f_y", 7.0, _EARLY, run="pm/tj/0"),
+                                  _set_where("u_f_x", -8.0, _LATE, run="pm/tj/0"),
+                                  _set_where("u_f_y", -4.0, _LATE, run="pm/tj/0")),   # the effort kept
+        "effort ratio <= 1.25": _all(_set_where("u_f_x", -15.0, _LATE, run="pm/tj/0"),
+                                     _set_where("u_f_y", -7.5, _LATE, run="pm/tj/0")),   # the peak kept
+        "effort ratio >= 0.8": _all(_set_where("u_f_x", 0.0, _LATE, run="pm/tj/0"),
+                                    _set_where("u_f_y", 0.0, _LATE, run="pm/tj/0"))},
+    "pm_fig7_joint_torques_lower": {"MB1 peak < TJ peak": _scale("u_arm1_joint2", 3.0, run="pm/mb1/0")},
+    "pm_fig7_errors_vanish": {"TJ final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-3, -1, run="pm/tj/0"),
+                              "MB1 final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-5, -1, run="pm/mb1/0")},
+    "pm_mb1_mb2_identical": {"differ by more than 0": _mb2_is_mb1,
+                             "differ by at most 1 %": _scale("ee_pos_err_arm1_ee", 1.015, run="pm/mb2/0")},
+    "pm_fig5_symmetric_grasp": {"ratio >= 0.3": _scale("u_n_z", 2.0, run="pm/fig5"),
+                                "ratio <= 0.7": _scale("u_n_z", 0.6, run="pm/fig5")},
+    "pm_fig6_lower_thrust": {"0.2 a1 below a1": _set("u_f_x", 1.0, run="pm/fig6")},
+    "pm_fig6_lower_torque": {"0.2 a1 below a1": _scale("u_n_z", 0.1, run="pm/fig6")},
+    "pm_fig6_less_ee_error": {"ratio >= 0.35": _scale("ee_pos_err_arm1_ee", 2.0, run="pm/fig6"),
+                              "ratio <= 0.65": _scale("ee_pos_err_arm1_ee", 0.6, run="pm/fig6")},
+    "pm_fig2_singularity": {
+        "MB1 failed or diverged": lambda df, ex: df.loc.__setitem__((_rows(df, run="sing/mb1"), "status"), "error"),
+        "MB1 ok is not failing": _mb1_sing_ok,
+        "MB1 message names S0": _sing_message("t = 4.740 s: MB1: output Jacobian J_q_hat is singular (Eq. 21)"),
+        "MB1 stops no earlier than 4.5 s": _sing_message("t = 4.400 s: MB1: S0(delta) of Eq. (15) ill-conditioned"),
+        "MB1 stops no later than 5.0 s": _sing_message("t = 5.100 s: MB1: S0(delta) of Eq. (15) ill-conditioned"),
+        "MB2 ok": _mb2_status("missed"),
+        "MB2 attitude error <= 0.1 deg": _at_sample("sc_att_err", np.radians(0.2), 100, run="sing/mb2"),
+        "MB2 beta past 90 deg at the end": _at_sample("beta", np.radians(89.0), -1, run="sing/mb2")},
+    "pm_fig2_error_grows": {"growth >= 2": _no_error_growth},
+    "pm_table1_cost_growth": {
+        "TJ law exponent within 0.2": _ops_planar("law_tj_mul", lambda r: r["N"] ** 3),
+        "MB1 law exponent within 0.2": _ops_planar("law_mb1_mul", lambda r: 20 * r["N"] ** 2),
+        "step MB1 / TJ > 1": _ops_planar("step_mb1_mul", lambda r: r["step_tj_mul"] * r["N"] / 20.0),
+        "step MB1 / TJ grows with N": _ops_planar("step_mb1_mul", lambda r: 2 * r["step_tj_mul"])},
+    "pm_mc_model_error": {
+        "increases with every level": _scale("ee_pos_err_arm1_ee", 50.0, uncertainty__level=0.1, **_PM_MB1),
+        "at least 2x exact at the largest level": _all(_scale("ee_pos_err_arm1_ee", 8.0, run="pm/mb1/l0"),
+                                                       _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2"))},
+    "pm_tj_comparable_under_uncertainty": {"TJ <= 2x MB1": _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2")},
+    "pm_spatial_exact_tracking": {f"{c} {arm} <= 0.1 mm": _scale(f"ee_pos_err_{arm}_ee", 10.0, run=f"sp/{c}/0.0")
+                                  for c in ("mb1", "mb2") for arm in ("arm1", "arm2")},
+    "pm_spatial_tj_vs_mb1": {"ratio >= 30": _scale("ee_pos_err_arm1_ee", 0.1, run="sp/tj/0.1"),
+                             "ratio <= 50": _scale("ee_pos_err_arm1_ee", 2.0, run="sp/tj/0.1")},
+    "uy_a1_attitude_change": {"rotation >= 1 deg": _scale("base_rotation", 0.01, run="uy/deploy")},
+    "uy_a1_momentum_conserved": {"drift <= 1e-9": _l_drift},
+    "uy_a2_cyclic_attitude_change": {"net rotation >= 0.1 deg": _scale("base_rotation", 0.01, run="uy/cyclic")},
+    "uy_b_line_tracking": {"line error <= 1e-6 m": _set("ee_pos_err_hand", 1e-3, run="uy/line"),
+                           "the base moves": _all(_scale("base_rotation", 0.01, run="uy/line"),
+                                                  _scale("base_x", 0.01, run="uy/line"))},
+    "uy_c1_attitude_held": {"L + L_c <= 1e-9 peak L_c": _c1_unbalanced, "L_c not zero": _c1_no_counter_momentum},
+    "uy_c2_roll_free": {"roll > 1e-3 rad": _set("base_gamma", 0.0, run="uy/c2"),
+                        "L + L_c <= 1e-9 peak L_c": _scale("L_x", 0.5, run="uy/c2")},
+    "uy_c2_less_counter_momentum": {
+        "integral C2 < C1": _set("lc_x", 20.0, run="uy/c2"),   # peak |(20, 5, 0)| stays below C1's 22.9
+        "peak C2 < C1": _at_sample("lc_x", 30.0, 200, run="uy/c2")},   # one sample: the integral barely moves
+    "uy_jstar_fixed_base_limit": {
+        "gap falls at every step": _jstar([0.01, 0.04, 0.004, 0.0004]),   # the last three still fall as 1/scale
+        "slope >= -1.15": _jstar([0.4 / s ** 1.5 for s in _SCALES]),
+        "slope <= -0.85": _jstar_slow},
 }
+DOCTORINGS = [(cid, cond) for cid, conds in sorted(CONDITIONS.items()) for cond in conds]
 
 
 def _verdicts(df, extras, ids=None):
     return {c["id"]: c for c in claims(df, extras, ids)}
 
 
-def test_every_claim_has_a_doctoring():
-    assert set(DOCTORED) == {c.id for c in CLAIMS}
+def test_every_claim_has_its_conditions():
+    assert set(CONDITIONS) == {c.id for c in CLAIMS} and all(CONDITIONS.values())
 
 
 def test_every_claim_holds_on_the_baseline(baseline):
@@ -253,14 +350,24 @@ def test_every_claim_holds_on_the_baseline(baseline):
     assert not not_holding
 
 
-@pytest.mark.parametrize("claim_id", sorted(DOCTORED))
-def test_claim_fails_on_doctored_data(baseline, claim_id):
+@pytest.mark.parametrize("claim_id, condition", DOCTORINGS, ids=[f"{c}: {k}" for c, k in DOCTORINGS])
+def test_claim_fails_when_any_one_condition_is_violated(baseline, claim_id, condition):
     df, extras = baseline
     df, extras = df.copy(), copy.deepcopy(extras)
-    DOCTORED[claim_id](df, extras)
+    CONDITIONS[claim_id][condition](df, extras)
     c = _verdicts(df, extras, {claim_id})[claim_id]
-    assert c["holds"] is False, (c["note"], c["measured"])
+    assert c["holds"] is False, (condition, c["note"], c["measured"])
     assert c["explanation"], "a claim that does not hold says why"
+
+
+@pytest.mark.parametrize("factor, holds", [(1.009, True), (1.011, False)])
+def test_mb1_mb2_band_is_one_percent(baseline, factor, holds):
+    """"Almost identical": MB2's error history within 1 % of MB1's peak, not 1.1 %."""
+    df, extras = baseline
+    df = df.copy()
+    _scale("ee_pos_err_arm1_ee", factor, run="pm/mb2/0")(df, extras)
+    c = _verdicts(df, extras, {"pm_mb1_mb2_identical"})["pm_mb1_mb2_identical"]
+    assert c["holds"] is holds, c["measured"]
 
 
 def test_fig7_needs_twenty_seeds(baseline):

@@ -197,6 +197,10 @@ def _pm_mb1_mb2(df, extras):
         expl = (f"Identical to {rel:.1g} of MB1's peak: Eq. (37) about z differs from Eq. (26) only by "
                 "2 tan(e/2) − e ≈ e³/12 and ω_e²/4, negligible at this run's attitude errors "
                 f"(≤ {m['mb1_peak_attitude_error_rad']:.2g} rad).")
+    else:
+        expl = (f"The arm-1 error histories differ by {rel:.2g} of MB1's peak, more than the 1 % of “almost "
+                "identical”: at attitude errors this large Eq. (37)'s 2 tan(e/2) and ω_e²/4 depart from Eq. (26) "
+                f"(peak attitude error {m['mb1_peak_attitude_error_rad']:.2g} rad).")
     return m, holds, expl
 
 
