@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -23,7 +24,7 @@ from freeflyer.cli import main as cli_main
 from freeflyer.model.description import parse_robot
 from freeflyer.pipelines import CONF_DIR
 from freeflyer.pipelines.overrides import override_problem
-from freeflyer.scenarios.maneuver import SLEW_TOLERANCE_RAD, run_maneuver, task_tolerances
+from freeflyer.scenarios.maneuver import SLEW_TOLERANCE_RAD, _with_task_outcome, run_maneuver, task_tolerances
 from run_config import compose_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -229,13 +230,29 @@ def test_run_that_misses_its_task_says_so():
 
 
 def test_slew_tolerance_separates_mb1_from_mb2_at_the_singularity():
-    """P&M Fig. 2: MB1 ends the slew far off (missed), MB2 on its final attitude (ok)."""
-    _, mb2 = run_maneuver(compose_run(["scenario=pm_3d_singularity", "controller=mb2"]))
+    """P&M Fig. 2: MB2 ends the slew on its final attitude (ok). MB1 stops at the Euler-angle
+    singularity -- failed, S0 named, within 0.25 s of the beta = 90 deg crossing at 4.75 s -- so it
+    is never judged by the tolerance (a failed run stays failed whatever its last error). The
+    tolerance itself, on MB2's samples: a final error above it is missed (NaN too), within it ok."""
+    cfg2 = compose_run(["scenario=pm_3d_singularity", "controller=mb2"])
+    f2, mb2 = run_maneuver(cfg2)
     f1, mb1 = run_maneuver(compose_run(["scenario=pm_3d_singularity", "controller=mb1"]))
-    assert mb2["status"] == "ok"
-    if mb1["status"] != "failed":
-        assert f1.sc_att_err.iloc[-1] > SLEW_TOLERANCE_RAD
-        assert mb1["status"] == "missed" and "final sc_att_err" in mb1["message"]
+    assert mb2["status"] == "ok" and f2.sc_att_err.iloc[-1] <= SLEW_TOLERANCE_RAD
+    assert mb1["status"] == "failed" and "S0" in mb1["message"], mb1
+    t_stop = float(re.match(r"t = ([0-9.]+) s: ", mb1["message"]).group(1))
+    assert abs(t_stop - 4.75) <= 0.25 and f1.t.iloc[-1] <= t_stop
+    plant = __import__("freeflyer").load_robot("pm_spatial_2arm")
+    assert task_tolerances(cfg2, plant) == {"sc_att_err": SLEW_TOLERANCE_RAD}
+    for final, status in ((0.999 * SLEW_TOLERANCE_RAD, "ok"), (1.001 * SLEW_TOLERANCE_RAD, "missed"),
+                          (float("nan"), "missed")):
+        frame = f2.copy()
+        frame.loc[frame.index[-1], "sc_att_err"] = final
+        judged = _with_task_outcome(dict(mb2), frame, cfg2, plant)
+        assert judged["status"] == status, (final, judged)
+        assert status == "ok" or "final sc_att_err" in judged["message"]
+    failed_far_off = f1.copy()
+    failed_far_off.loc[failed_far_off.index[-1], "sc_att_err"] = 1.0
+    assert _with_task_outcome(dict(mb1), failed_far_off, cfg2, plant)["status"] == "failed"
 
 
 # --------------------------------------------------------------------------- worker cleanup
