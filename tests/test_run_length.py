@@ -13,7 +13,7 @@ from freeflyer.scenarios.maneuver import run_maneuver
 from freeflyer.scenarios.rate_control import sample_times
 from run_config import compose_run
 
-T_FINALS = (0.29, 0.13, 0.455)   # 0.455: not a whole number of 0.01 s control steps
+T_FINALS = (0.29, 0.285, 0.455)   # 0.285: 28.499999999999996 steps of 0.01 s; 0.455: not whole
 
 
 @pytest.fixture(scope="module")
