@@ -2,7 +2,8 @@
 
 Each mutant is one textual change (a sign, a dropped term, an off-by-one index, an inverted
 comparison, a wrong constant) to one module of freeflyer/control, planning, scenarios,
-model/uncertainty or model/rotations.  The probe works in a temporary clone with its own
+model/uncertainty or model/rotations; issue 22's set adds results, report (claim rules), control,
+scenarios and the model cache's integrity check, each run against its own test files only.  The probe works in a temporary clone with its own
 virtual environment (never in the repository's tracked files): for each mutant it patches
 the clone, runs the relevant test files with ``pytest -x`` and restores the file.  A mutant
 is *caught* when pytest fails.
@@ -10,6 +11,8 @@ is *caught* when pytest fails.
     python benchmarks/mutation_probe.py --out /tmp/probe_after.json             # all tests
     python benchmarks/mutation_probe.py --without-behaviour --out /tmp/before.json  # tests/test_behaviour_* left out
     python benchmarks/mutation_probe.py --only mb1_bias_sign,tj_kd_sign          # a few mutants
+    python benchmarks/mutation_probe.py --set issue22 --out /tmp/after.json       # issue 22's mutants only
+    python benchmarks/mutation_probe.py --set issue22 --tests-rev d1ddeaa --out /tmp/before.json  # older tests
 
 ``--workdir DIR`` keeps (and reuses) the clone and its venv between invocations.
 """
@@ -170,6 +173,89 @@ MUTANTS = [
      "return np.eye(3) - np.sin(angle) * K + (1 - np.cos(angle)) * K @ K", 1),
 ]
 
+# Issue 22: records, report, control, scenarios and model-cache mutants, each run only against
+# the test files that can see it (the 6th field: pytest arguments), not the whole upper suite.
+_CLAIMS_FILE = ["tests/test_claims.py"]
+_RECORDS = ["tests/test_records_io.py", "tests/test_behaviour_results.py"]
+_REPORT_DATA = ["tests/test_report_data.py", *_CLAIMS_FILE]
+_CLAIMS = ["tests/test_claims.py::test_claim_fails_when_any_one_condition_is_violated",
+           "tests/test_claims.py::test_mb1_mb2_band_is_one_percent"]
+_CONTROL = ["tests/test_control_laws.py", "tests/test_behaviour_control.py"]
+_SCENARIOS = ["tests/test_run_length.py"]
+_CACHE = ["tests/test_records_io.py", "tests/test_fast_path.py"]
+ISSUE22_MUTANTS = [
+    # results/writer.py, dataset.py, convert.py
+    ("rec_tmp_suffix_parquet", "freeflyer/results/writer.py", 'def __init__(self, dest, suffix: str = ".tmp"):',
+     'def __init__(self, dest, suffix: str = ".parquet"):', 1, _RECORDS),
+    ("rec_tmp_name_visible", "freeflyer/results/writer.py", 'prefix=f".{self.dest.name}-"',
+     'prefix=f"{self.dest.name}-"', 1, _RECORDS),
+    ("rec_cache_key_without_ctime", "freeflyer/results/dataset.py",
+     "st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns)", "st.st_mtime_ns, st.st_size, st.st_ino, 0)", 1,
+     _RECORDS),
+    ("rec_convert_drops_overrides", "freeflyer/results/convert.py", "overrides=overrides, config_yaml",
+     "overrides=(), config_yaml", 1, _RECORDS),
+    ("rec_convert_splits_slash_values", "freeflyer/results/convert.py", 'out[-1] = f"{out[-1]}/{part}"',
+     "out.append(part)", 1, _RECORDS),
+    # report/data.py
+    ("rep_p95_at_0_95", "freeflyer/report/data.py", "np.percentile(vals, 95)", "np.percentile(vals, 0.95)", 1,
+     _REPORT_DATA),
+    ("rep_representative_run_not_ok", "freeflyer/report/data.py", "name = (ok or with_samples)[0]",
+     "name = with_samples[0]", 1, _REPORT_DATA),
+    # report/claims.py: one condition of a rule dropped or widened
+    ("claim_c2_no_peak_condition", "freeflyer/report/claims.py", "holds = i2 < i1 and p2 < p1", "holds = i2 < i1", 1,
+     _CLAIMS),
+    ("claim_mb1_mb2_band_10pct", "freeflyer/report/claims.py", "holds = 0.0 < diff and rel <= 0.01",
+     "holds = 0.0 < diff and rel <= 0.1", 1, _CLAIMS),
+    ("claim_thrusters_no_effort", "freeflyer/report/claims.py",
+     'holds = _in(0.8, ratio, 1.25) and _in(0.8, m["effort_ratio"], 1.25)', "holds = _in(0.8, ratio, 1.25)", 1,
+     _CLAIMS),
+    ("claim_fig2_no_mb2_beta", "freeflyer/report/claims.py",
+     'm["mb2_peak_att_err_deg"] <= 0.1 and m["mb2_final_beta_deg"] > 90.0)', 'm["mb2_peak_att_err_deg"] <= 0.1)', 1,
+     _CLAIMS),
+    ("claim_table1_last_family_only", "freeflyer/report/claims.py",
+     'holds &= all(abs(law[c] - table[c]) <= 0.2 for c in ("tj", "mb1"))',
+     'holds = all(abs(law[c] - table[c]) <= 0.2 for c in ("tj", "mb1"))', 1, _CLAIMS),
+    ("claim_c1_no_scale", "freeflyer/report/claims.py", 'holds = m["relative_imbalance"] <= 1e-9 and scale > 0',
+     'holds = m["relative_imbalance"] <= 1e-9', 1, _CLAIMS),
+    ("claim_uy_b_no_base_motion", "freeflyer/report/claims.py",
+     'holds = m["max_line_error_m"] <= 1e-6 and (m["peak_base_rotation_rad"] > 1e-3 or trans > 1e-3)',
+     'holds = m["max_line_error_m"] <= 1e-6', 1, _CLAIMS),
+    ("claim_jstar_no_monotone", "freeflyer/report/claims.py",
+     "holds = bool(np.all(np.diff(g) < 0)) and _in(-1.15, slope, -0.85)", "holds = _in(-1.15, slope, -0.85)", 1,
+     _CLAIMS),
+    ("claim_mc_no_factor", "freeflyer/report/claims.py",
+     'holds = bool(np.all(np.diff(med) > 0)) and m["factor_largest_over_exact"] >= 2.0',
+     "holds = bool(np.all(np.diff(med) > 0))", 1, _CLAIMS),
+    ("claim_fig7_ratio_no_upper", "freeflyer/report/claims.py", 'holds = _in(30.0, m["whole_ratio_median"], 50.0)',
+     'holds = m["whole_ratio_median"] >= 30.0', 1, _CLAIMS),
+    # control
+    ("ctl_attitude_error_unwrapped", "freeflyer/control/common.py", "e[ang] = wrap_angle(e[ang])", "e[ang] = e[ang]", 1,
+     _CONTROL),
+    ("ctl_wrap_to_0_2pi", "freeflyer/control/common.py", "return np.pi - (np.pi - np.asarray(a)) % (2 * np.pi)",
+     "return np.asarray(a) % (2 * np.pi)", 1, _CONTROL),
+    ("ctl_tj_no_integral", "freeflyer/control/tj.py", "self.kd * e_dot + self.ki * self._integral)",
+     "self.kd * e_dot)", 1, _CONTROL),
+    ("ctl_mb1_integral_sign", "freeflyer/control/mb1.py", "+ self.ki * self._integral + ref.y_ddot",
+     "- self.ki * self._integral + ref.y_ddot", 1, _CONTROL),
+    # scenarios
+    ("scn_steps_truncated", "freeflyer/scenarios/closed_loop.py",
+     "n_steps = max(int(np.ceil(t_final / control_dt - 1e-9)), 0)", "n_steps = int(t_final / control_dt)", 1,
+     _SCENARIOS),
+    ("scn_steps_rounded", "freeflyer/scenarios/closed_loop.py",
+     "n_steps = max(int(np.ceil(t_final / control_dt - 1e-9)), 0)", "n_steps = int(round(t_final / control_dt))", 1,
+     _SCENARIOS),
+    ("scn_final_state_not_sampled", "freeflyer/scenarios/closed_loop.py", "if k % every == 0 or k == n_steps:",
+     "if k % every == 0:", 1, _SCENARIOS),
+    ("scn_rate_times_truncated", "freeflyer/scenarios/rate_control.py",
+     "n = max(int(np.ceil(t_final / output_dt - 1e-9)), 0)", "n = int(t_final / output_dt)", 1, _SCENARIOS),
+    # model/codegen.py cache integrity
+    ("cache_hash_first_mib_only", "freeflyer/model/codegen.py",
+     'for block in iter(lambda: fh.read(1 << 20), b""):\n            h.update(block)', "h.update(fh.read(1 << 20))", 1,
+     _CACHE),
+    ("cache_hash_not_checked", "freeflyer/model/codegen.py", 'elif _sha256(path) != meta["sha256"]:', "elif False:", 1,
+     _CACHE),
+]
+
 
 def _files_for(path: str, with_behaviour: bool, tests_dir: Path, behaviour_only: bool = False) -> list[str]:
     files = [] if behaviour_only else list(UPPER)
@@ -199,6 +285,13 @@ def _prepare(workdir: Path) -> Path:
     if not out.startswith(str(clone)):
         raise SystemExit(f"the probe's venv imports freeflyer from {out}, not from the clone {clone}")
     return clone
+
+
+def _checkout_tests(clone: Path, rev: str) -> None:
+    """Replace the clone's tests/ by those of revision ``rev`` of the repository."""
+    shutil.rmtree(clone / "tests")
+    archive = subprocess.run(["git", "archive", rev, "tests"], cwd=REPO, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(clone)], input=archive, check=True)
 
 
 def _run_tests(clone: Path, files: list[str], timeout: float, env: dict) -> tuple[bool, str, float]:
@@ -254,6 +347,11 @@ def main(argv=None) -> int:
                     help="only combine earlier runs (--out JSON files or printed logs): a mutant is caught "
                          "if any run caught it")
     ap.add_argument("--skip-baseline", action="store_true", help="do not check that the unmutated clone passes")
+    ap.add_argument("--set", choices=("all", "original", "issue22"), default="all",
+                    help="which mutants: the original set, issue 22's (each with its own test files), or both")
+    ap.add_argument("--tests-rev", default=None, metavar="REV",
+                    help="run the tests of git revision REV (e.g. the commit before new tests, for a 'before' "
+                         "score); per-mutant test files it does not have are left out, node ids cut to files")
     args = ap.parse_args(argv)
     if args.union:
         return _union(args.union)
@@ -263,15 +361,26 @@ def main(argv=None) -> int:
     env = dict(os.environ)
     env.setdefault("FREEFLYER_CACHE_DIR", str(workdir / "ffcache"))
     with_behaviour = not args.without_behaviour
-    chosen = [m for m in MUTANTS if not args.only or m[0] in args.only.split(",")]
+    if args.tests_rev:
+        _checkout_tests(clone, args.tests_rev)
+    pool = {"all": MUTANTS + ISSUE22_MUTANTS, "original": MUTANTS, "issue22": ISSUE22_MUTANTS}[args.set]
+    chosen = [m for m in pool if not args.only or m[0] in args.only.split(",")]
+
+    def files_of(m):
+        if len(m) > 5:   # the mutant's own test files (those the test revision has; node ids cut to files there)
+            files = [f.split("::")[0] if args.tests_rev else f for f in m[5]]
+            return list(dict.fromkeys(f for f in files if (clone / f.split("::")[0]).exists()))
+        return _files_for(m[1], with_behaviour, clone / "tests", args.behaviour_only)
+
     if not args.skip_baseline:
-        files = sorted({f for m in chosen for f in _files_for(m[1], with_behaviour, clone / "tests", args.behaviour_only)})
+        files = sorted({f for m in chosen for f in files_of(m)})
         ok, msg, dt = _run_tests(clone, files, args.timeout * 2, env)
         print(f"baseline (unmutated): {'pass' if ok else 'FAIL ' + msg} in {dt:.0f} s", flush=True)
         if not ok:
             return 2
     results = []
-    for mid, rel, old, new, nth in chosen:
+    for mutant in chosen:
+        mid, rel, old, new, nth = mutant[:5]
         path = clone / rel
         original = path.read_text()
         parts = original.split(old)
@@ -282,8 +391,11 @@ def main(argv=None) -> int:
         mutated = old.join(parts[:nth]) + new + old.join(parts[nth:])
         try:
             path.write_text(mutated)
-            passed, detail, dt = _run_tests(clone, _files_for(rel, with_behaviour, clone / "tests", args.behaviour_only),
-                                            args.timeout, env)
+            files = files_of(mutant)
+            if not files:
+                passed, detail, dt = True, "no test file", 0.0
+            else:
+                passed, detail, dt = _run_tests(clone, files, args.timeout, env)
         finally:
             path.write_text(original)
         # a mutant that hangs the suite is noticed too, but is listed apart
