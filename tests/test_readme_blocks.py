@@ -9,6 +9,8 @@ Convention (also in the README's "Checks" section), by the HTML comment on the l
   of the block (a short ``sim.t_final`` keeps the test to seconds);
 * ``<!-- skip: reason -->``: not run here; the reason is required (too slow, cluster-only, ...);
 * ``<!-- query:<engine> -->``: run by tests/test_sweep.py against a sweep it makes;
+* ``<!-- test: <name> -->``: run by a dedicated test that finds the block by this marker
+  (e.g. tests/test_readme_derivatives.py), which must exist;
 * a block without a language is sample output or a layout, not code; ``{directive}`` blocks are
   the documentation's own markup.
 
@@ -107,15 +109,22 @@ def test_every_block_is_run_or_says_why_not():
     for b in ALL:
         if b.marker == "skip" and len(b.argument) < 10:
             problems.append(f"{b.where}: a skip needs a reason (<!-- skip: why -->)")
-        if b.marker not in (None, "skip", "ci-overrides", "query"):
+        if b.marker not in (None, "skip", "ci-overrides", "query", "test"):
             problems.append(f"{b.where}: unknown marker {b.marker!r}")
         if b.lang == "bash" and b.marker != "skip":
             for cmd in commands(b.code):
                 if not cmd.startswith("freeflyer "):
                     problems.append(f"{b.where}: {cmd.split()[0]}: only freeflyer commands run here (skip it, with a reason)")
-        if b.lang and b.lang not in RUN_LANGS and not b.lang.startswith("{") and b.marker not in ("skip", "query"):
+        if b.lang and b.lang not in RUN_LANGS and not b.lang.startswith("{") and b.marker not in ("skip", "query", "test"):
             problems.append(f"{b.where}: a {b.lang} block is neither run, skipped nor a query")
     assert not problems, "\n".join(problems)
+
+
+def test_blocks_marked_test_have_their_test():
+    tests = " ".join(p.read_text() for p in (ROOT / "tests").glob("test_*.py") if p.name != Path(__file__).name)
+    for b in ALL:
+        if b.marker == "test":
+            assert f"<!-- test: {b.argument} -->" in tests, f"{b.where}: no test finds <!-- test: {b.argument} -->"
 
 
 def test_queries_are_the_ones_test_sweep_runs():
@@ -171,7 +180,7 @@ def _run_document(path: Path, folder: Path, env, monkeypatch) -> list[str]:
     namespace: dict = {"__name__": "__readme__"}
     monkeypatch.chdir(folder)
     for b in blocks(path):
-        if b.marker in ("skip", "query") or b.lang not in RUN_LANGS:
+        if b.marker in ("skip", "query", "test") or b.lang not in RUN_LANGS:
             continue
         if b.lang == "python":
             try:
