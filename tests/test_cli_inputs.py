@@ -247,12 +247,12 @@ def test_slew_tolerance_separates_mb1_from_mb2_at_the_singularity():
                           (float("nan"), "missed")):
         frame = f2.copy()
         frame.loc[frame.index[-1], "sc_att_err"] = final
-        judged = _with_task_outcome(dict(mb2), frame, cfg2, plant)
+        judged = _with_task_outcome(dict(mb2), frame, task_tolerances(cfg2, plant))
         assert judged["status"] == status, (final, judged)
         assert status == "ok" or "final sc_att_err" in judged["message"]
     failed_far_off = f1.copy()
     failed_far_off.loc[failed_far_off.index[-1], "sc_att_err"] = 1.0
-    assert _with_task_outcome(dict(mb1), failed_far_off, cfg2, plant)["status"] == "failed"
+    assert _with_task_outcome(dict(mb1), failed_far_off, task_tolerances(cfg2, plant))["status"] == "failed"
 
 
 # --------------------------------------------------------------------------- worker cleanup
