@@ -8,6 +8,8 @@ defaults:
 results: ???
 out: ???
 gif_frames: 48        # frames of the animated P&M Fig. 4(b)
+on_error: raise       # raise: a damaged run (corrupt record, interrupted run, samples not matching) is an error,
+                      # one line each, nothing written; skip: warn and report the rest
 hydra:
   run:
     dir: .            # the current folder: outputs are where the command says (no Hydra run folder)

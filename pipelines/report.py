@@ -4,6 +4,11 @@ Reads every run under DIR (``freeflyer.load_results``) and the extra JSON files 
 and writes OUTDIR/index.html, OUTDIR/report.md, OUTDIR/claims.json and OUTDIR/figures/
 (:func:`freeflyer.report.render_report`). A results directory that does not exist, an ``out``
 under a file or a bad ``gif_frames`` is a one-line error (exit status 2).
+
+A folder with no run records, a run record that cannot be read, samples without a record (an
+interrupted run) or samples not matching their record: one line per problem on stderr, exit
+status 2, nothing written (:func:`freeflyer.report.dataset_problems`); ``on_error=skip`` reports
+them as warnings and renders the rest.
 """
 from __future__ import annotations
 
@@ -13,8 +18,12 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from freeflyer.report import render_report
+from freeflyer.report import dataset_problems, render_report
+from freeflyer.results.dataset import DatasetError
 from freeflyer.pipelines import CONF_DIR
+
+
+ON_ERROR = ("raise", "skip")
 
 
 def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
@@ -31,6 +40,8 @@ def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
     frames = cfg.gif_frames
     if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
         raise ValueError(f"gif_frames: an integer >= 2 (got {frames!r})")
+    if cfg.get("on_error", "raise") not in ON_ERROR:
+        raise ValueError(f"on_error: one of {', '.join(ON_ERROR)} (got {cfg.get('on_error')!r})")
     return results, out, frames
 
 
@@ -40,6 +51,17 @@ def main(cfg: DictConfig) -> None:
         results, out, frames = check_settings(cfg)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    try:
+        problems = dataset_problems(results)
+    except DatasetError as exc:   # not a results folder of this layout (e.g. the old one): what it is
+        problems = [str(exc)]
+    # skip: the damaged runs are left out with a warning; a folder with no run record at all is
+    # still an error (there is nothing to report)
+    skip = cfg.get("on_error", "raise") == "skip" and any(True for _ in results.glob("runs/*/*/*/*.parquet"))
+    for line in problems:
+        print(f"{'warning' if skip else 'error'}: {line}", file=sys.stderr)
+    if problems and not skip:
         sys.exit(2)
     res = render_report(results, out, gif_frames=frames)
     held = sum(1 for c in res.claims if c["holds"])

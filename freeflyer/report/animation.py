@@ -1,15 +1,17 @@
 """P&M Fig. 4(b) animated: the MB1 capture run as a GIF, robot to scale from
 :meth:`Robot.body_poses`, target marker from ``target_x``/``target_y``.
 
-Frames are drawn on the Agg canvas and written with matplotlib's Pillow writer (Pillow is a
-dependency of matplotlib) to a temporary file renamed into place.
+Frames are drawn on the Agg canvas by blitting (the axes, labels, target path and legend are
+drawn once; each frame redraws only the robot, the target marker and the clock, about ten times
+faster than a full redraw per frame) and written with Pillow (a dependency of matplotlib) to a
+temporary file renamed into place.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-from matplotlib.animation import PillowWriter
+from PIL import Image
 
 from .drawing import RobotArtist, outline_bounds, robot_outline
 from .figures import new_figure, pm4b_frames
@@ -48,11 +50,25 @@ def animate_pm4b(df, path, *, frames: int = 48, fps: int = 8, dpi: int = 80) -> 
     ax.legend(fontsize=7, loc="lower right")
 
     path = Path(path)
-    writer = PillowWriter(fps=fps)
-    with atomic_path(path, suffix=".gif") as tmp, writer.saving(fig, str(tmp), dpi):
-        for k, outline in zip(idx, outlines):
-            artist.update(outline)
-            target.set_data([tx[k]], [ty[k]])
-            clock.set_text(f"t = {t[k]:5.2f} s   {run['phase'].iloc[k]}")
-            writer.grab_frame()
+    moving = [*artist.update(outlines[0]), target, clock]
+    for a in moving:
+        a.set_animated(True)   # left out of the background; drawn per frame
+    fig.set_dpi(dpi)
+    canvas = fig.canvas
+    canvas.draw()   # layout and background once
+    fig.set_layout_engine("none")
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k, outline in zip(idx, outlines):
+        canvas.restore_region(background)
+        artist.update(outline)
+        target.set_data([tx[k]], [ty[k]])
+        clock.set_text(f"t = {t[k]:5.2f} s   {run['phase'].iloc[k]}")
+        for a in moving:
+            ax.draw_artist(a)
+        buf = canvas.buffer_rgba()
+        images.append(Image.frombuffer("RGBA", (buf.shape[1], buf.shape[0]), bytes(buf), "raw", "RGBA", 0, 1)
+                      .convert("RGB"))
+    with atomic_path(path, suffix=".gif") as tmp:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
     return path

@@ -45,9 +45,14 @@ def new_figure(fig_id: str, caption: str, nrows: int = 1, ncols: int = 1, size=(
 
 
 def save_figure(fig: Figure, out_dir, name: str, formats=("png", "svg"), dpi: int = 110) -> dict[str, Path]:
-    """Write ``out_dir/name.<fmt>`` for each format, atomically; returns {fmt: path}."""
+    """Write ``out_dir/name.<fmt>`` for each format, atomically; returns {fmt: path}.
+
+    The layout is computed once, for the first format, and kept for the others (the constrained
+    layout is about half of a figure's drawing time)."""
     out = {}
-    for fmt in formats:
+    for k, fmt in enumerate(formats):
+        if k == 1:
+            fig.set_layout_engine("none")   # keep the positions just computed
         buf = io.BytesIO()
         meta = {"Date": None} if fmt == "svg" else {"Software": None}
         with matplotlib.rc_context({"svg.hashsalt": "freeflyer"}):
@@ -556,10 +561,14 @@ def fig_uy_jstar(df, extras=None) -> Figure:
 
 @dataclass(frozen=True)
 class FigureSpec:
+    """A paper figure: ``build(df, extras) -> Figure``; ``shows``: the ids of the claims
+    (:data:`freeflyer.report.CLAIMS`) it shows, which the report links to it."""
+
     id: str
     paper: str
     caption: str
     build: Callable
+    shows: tuple[str, ...] = ()
 
 
 FIGURES: tuple[FigureSpec, ...] = (
@@ -567,7 +576,8 @@ FIGURES: tuple[FigureSpec, ...] = (
                "(a) spacecraft attitude error, (b) actual β of MB1 and MB2 (continued Euler angles) and the desired β, "
                "(c) cond S0(δ): MB1, integrating its own Euler angles, stops at 4.74 s where cond S0 passes its limit "
                "10³ (β = 89.9°); MB2 (Euler parameters) tracks through β = 90° to 105°. MB1's error does not grow "
-               "before it stops (see the claims). Scenario pm_3d_singularity.", fig_pm2_singularity),
+               "before it stops (see the claims). Scenario pm_3d_singularity.", fig_pm2_singularity,
+               shows=("pm_fig2_singularity", "pm_fig2_error_grows")),
     FigureSpec("pm_fig4a", "P&M", "P&M Fig. 4(a) — joint angles of the MB1 capture run (10 % model error): "
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
@@ -575,39 +585,52 @@ FIGURES: tuple[FigureSpec, ...] = (
                "uniform box of its mass and inertia), target path dotted and marked ×; animated in "
                "figures/pm_fig4b.gif.", fig_pm4b_snapshots),
     FigureSpec("pm_fig5", "P&M", "P&M Fig. 5 — spacecraft torque n_z with (a) a symmetric grasp and (b) a 5° "
-               "misalignment (MB1); shaded: the capture window 11 < t < 15 s.", fig_pm5_grasp_torque),
+               "misalignment (MB1); shaded: the capture window 11 < t < 15 s.", fig_pm5_grasp_torque,
+               shows=("pm_fig5_symmetric_grasp",)),
     FigureSpec("pm_fig6", "P&M", "P&M Fig. 6 — deceleration a2 = 0.2 a1 (solid) vs a2 = a1 (dashed), MB1: "
                "(a) thruster forces, (b) spacecraft torque, (c) first end-effector positioning error (as the paper's "
-               "caption; pm_fig6_less_ee_error is judged on it).", fig_pm6_decel_ratio),
+               "caption; pm_fig6_less_ee_error is judged on it).", fig_pm6_decel_ratio,
+               shows=("pm_fig6_lower_thrust", "pm_fig6_lower_torque", "pm_fig6_less_ee_error")),
     FigureSpec("pm_fig7", "P&M", "P&M Fig. 7 — MB1 (solid) vs TJ (dashed), 10 % model error: (a) tracking error "
-               "of end-effector 1, (b) thruster forces, (c) joint torques of manipulator 1.", fig_pm7_mb1_vs_tj),
+               "of end-effector 1, (b) thruster forces, (c) joint torques of manipulator 1.", fig_pm7_mb1_vs_tj,
+               shows=("pm_fig7_thrusters_same", "pm_fig7_joint_torques_lower", "pm_fig7_errors_vanish")),
     FigureSpec("pm_fig7_seeds", "P&M", "P&M Fig. 7(a) over seeds — TJ / MB1 peak end-effector error for every "
                "model-error seed at 10 % (every body perturbed), whole run and chase and capture phases separately; "
-               "(b) MB1's chase and capture peaks and TJ's peak per seed.", fig_pm7_seeds),
+               "(b) MB1's chase and capture peaks and TJ's peak per seed.", fig_pm7_seeds,
+               shows=("pm_fig7_ee_error_ratio", "pm_fig7_mb1_chase_error_small")),
     FigureSpec("pm_spatial_capture", "P&M", "P&M in three dimensions — pm_spatial_2arm (two 3-DOF arms, pan/tilt "
                "antenna, 14 outputs) chasing (Eq. 40-43 per axis) and capturing a drifting, tumbling target: "
                "(a) arm-1 EE error of MB1, MB2, TJ at 10 % model error and MB1 exact; (b) paths.",
-               fig_pm_spatial_capture),
+               fig_pm_spatial_capture,
+               shows=("pm_spatial_exact_tracking", "pm_spatial_tj_vs_mb1")),
     FigureSpec("pm_table1", "P&M", "P&M Table I, counted — (a) multiplications of one MB1 and one TJ step against N, "
                "counted from the CasADi expression graphs: the laws with the model given (Table I's accounting, "
                "solid) and the whole step on the robot's model (dotted), planar (N = 5…13) and spatial (N = 9, 12, 15); "
-               "dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time (secondary).", fig_pm_table1_cost),
+               "dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time (secondary).", fig_pm_table1_cost,
+               shows=("pm_table1_cost_growth",)),
     FigureSpec("mc_uncertainty", "P&M", "Monte-Carlo study (beyond P&M §IV, which shows one perturbed model) — "
                "median (solid) and 95th percentile (dashed) over seeds, per controller and model error level; MB2 "
                "(thin, crosses) lies on MB1 (thick): the planar laws differ by ~1e-12 of the error.",
-               fig_mc_uncertainty),
+               fig_mc_uncertainty,
+               shows=("pm_mc_model_error", "pm_tj_comparable_under_uncertainty", "pm_mb1_mb2_identical")),
     FigureSpec("uy_fig3", "U&Y", "U&Y Fig. 3 — simulation A1, deployment from (0, −135, −90)° to (0, 0, 0): "
                "(a) initial posture, (b) joint rates, (c) satellite rotation, (d) satellite translation, (e) postural change.",
-               fig_uy3_deploy),
+               fig_uy3_deploy,
+               shows=("uy_a1_attitude_change", "uy_a1_momentum_conserved")),
     FigureSpec("uy_fig4", "U&Y", "U&Y Fig. 4 — simulation A2, cyclic joint motion: (a) joint rates, (b) postural "
-               "change; right: the satellite's net attitude change.", fig_uy4_cyclic),
+               "change; right: the satellite's net attitude change.", fig_uy4_cyclic,
+               shows=("uy_a2_cyclic_attitude_change",)),
     FigureSpec("uy_fig5", "U&Y", "U&Y Fig. 5 — simulation B, capture along a straight line, free base (RMRC with "
                "J*): (a) initial posture and the line in 3-D, (b) end-effector speed, (c) joint rates, (d) satellite rotation, (e) satellite "
-               "translation, (f) postural change.", fig_uy5_capture),
+               "translation, (f) postural change.", fig_uy5_capture,
+               shows=("uy_b_line_tracking",)),
     FigureSpec("uy_fig6", "U&Y", "U&Y Fig. 6 — simulation C1, 3-axis attitude control: (a) required counter "
-               "momentum, (b) postural change.", fig_uy6_capture_3axis),
+               "momentum, (b) postural change.", fig_uy6_capture_3axis,
+               shows=("uy_c1_attitude_held", "uy_c2_less_counter_momentum")),
     FigureSpec("uy_fig7", "U&Y", "U&Y Fig. 7 — simulation C2, 2-axis attitude control, roll free: (a) required "
-               "counter momentum, (b) satellite rotation, (c) postural change.", fig_uy7_capture_2axis),
+               "counter momentum, (b) satellite rotation, (c) postural change.", fig_uy7_capture_2axis,
+               shows=("uy_c2_roll_free", "uy_c2_less_counter_momentum")),
     FigureSpec("uy_jstar", "U&Y", "U&Y §III — ‖J* − J_fixed‖ against the satellite mass/inertia scale: the "
-               "generalized Jacobian tends to the fixed-base Jacobian.", fig_uy_jstar),
+               "generalized Jacobian tends to the fixed-base Jacobian.", fig_uy_jstar,
+               shows=("uy_jstar_fixed_base_limit",)),
 )
