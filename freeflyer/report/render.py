@@ -324,7 +324,7 @@ def _sweep_figures(sweep, df, fig_dir: Path, formats) -> list[dict]:
             chunk = rows[start:start + MAX_LINES]
             lines = []
             for r in chunk:
-                label = group_label(sweep.axes, r["_key"], skip=(hue,) if hue else ())
+                label = group_label(sweep.axes, r["_key"], skip=(hue,) if hue else (), unset=False)
                 status = r["representative_status"]
                 lines.append((f"{label} · {r['representative']}" + ("" if status == "ok" else f" ({status})"),
                               samples[r["representative"]]))
@@ -352,7 +352,7 @@ def _sweep_json(sweep) -> dict | None:
         return None
     groups = sweep.groups.drop(columns=["_key"], errors="ignore")
     return {"axes": [_dotted_of(a) for a in sweep.axes], "replications": [_dotted_of(r) for r in sweep.replications],
-            "follows": {_dotted_of(k): _dotted_of(v) for k, v in sweep.follows.items()},
+            "follows": {_dotted_of(k): [_dotted_of(x) for x in v] for k, v in sweep.follows.items()},
             "headline_metric": sweep.headline, "metrics": [m for m, _, _ in sweep.metrics],
             "groups": [{k: (list(v) if isinstance(v, tuple) else v) for k, v in row.items()}
                        for row in groups.to_dict(orient="records")]}
@@ -377,7 +377,7 @@ def _swept_rows(ctx):
         rows.append([_dotted_of(rcol), "replication (the spread over it)",
                      f"{len(vals)} values: " + ", ".join(str(v) for v in vals[:12]) + (" …" if len(vals) > 12 else "")])
     for c, parent in sweep.follows.items():
-        rows.append([_dotted_of(c), f"follows {_dotted_of(parent)}", "—"])
+        rows.append([_dotted_of(c), "follows " + " × ".join(_dotted_of(x) for x in parent), "—"])
     return rows
 
 

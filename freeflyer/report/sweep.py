@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import re
+from itertools import combinations
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -82,10 +83,15 @@ def _is_replication(column: str) -> bool:
     return column == "seed" or column.endswith("_seed")
 
 
-def _priority(column: str, typed: set[str]) -> tuple[int, int]:
-    """Which of two columns that carry the same information is the axis: a name
-    (``controller_name``) before a column the user typed, before one that follows from them."""
-    return (0 if column.endswith("_name") else 1 if column in typed else 2, 0)
+_NAMES = ("controller_name", "scenario_name", "robot_name")
+
+
+def _priority(column: str, typed: set[str]) -> int:
+    """Which of two columns that carry the same information is the axis: a name (controller,
+    scenario, robot, then any other ``*_name``) before a column the user typed, before the rest."""
+    if column in _NAMES:
+        return _NAMES.index(column)
+    return 3 if column.endswith("_name") else 4 if column in typed else 5
 
 
 def _typed_columns(table: pd.DataFrame) -> set[str]:
@@ -110,13 +116,14 @@ def _function_of(a: list, b: list) -> bool:
     return True
 
 
-def swept_parameters(table: pd.DataFrame) -> tuple[list[str], list[str], dict[str, str]]:
+def swept_parameters(table: pd.DataFrame) -> tuple[list[str], list[str], dict[str, tuple[str, ...]]]:
     """(axes, replications, follows) of a run table.
 
     ``axes``: parameter columns with more than one distinct value, not seeds, not following from
     an axis kept before them; ``replications``: seed columns with more than one value;
-    ``follows``: column -> the axis it is a function of. Runs whose config did not compose
-    (all parameters null) are left out of the detection."""
+    ``follows``: column -> the axes it is a function of (one axis, or the combination of the
+    axes kept before it: ``controller_kp`` when each controller has its own gains per scenario).
+    Runs whose config did not compose (all parameters null) are left out of the detection."""
     composed = table[table["robot_name"].notna()] if "robot_name" in table.columns else table
     typed = _typed_columns(composed)
     varying = []
@@ -129,7 +136,10 @@ def swept_parameters(table: pd.DataFrame) -> tuple[list[str], list[str], dict[st
                         key=lambda cv: _priority(cv[0], typed))
     axes, follows, kept = [], {}, []
     for c, vals in candidates:
-        parent = next((k for k, kv in kept if _function_of(kv, vals)), None)
+        # the fewest kept axes it is a function of: one, two, else all of them
+        subsets = [*combinations(kept, 1), *combinations(kept, 2), *([tuple(kept)] if len(kept) > 2 else [])]
+        parent = next((tuple(k for k, _ in sub) for sub in subsets
+                       if _function_of(list(zip(*[kv for _, kv in sub])), vals)), None)
         if parent is not None:
             follows[c] = parent
             continue
@@ -190,9 +200,11 @@ def _fmt_value(v) -> str:
     return str(v)
 
 
-def group_label(axes: list[str], key: tuple, skip=()) -> str:
-    """``controller.name=tj, uncertainty.level=0.1`` for a group's values (axes in ``skip`` left out)."""
-    parts = [f"{_dotted(a)}={_fmt_value(v)}" for a, v in zip(axes, key) if a not in skip]
+def group_label(axes: list[str], key: tuple, skip=(), unset=True) -> str:
+    """``controller.name=tj, uncertainty.level=0.1`` for a group's values (axes in ``skip`` left
+    out; with ``unset`` False, also the axes this group leaves unset)."""
+    parts = [f"{_dotted(a)}={_fmt_value(v)}" for a, v in zip(axes, key)
+             if a not in skip and (unset or v is not None)]
     return ", ".join(parts) if parts else "all runs"
 
 
@@ -356,11 +368,14 @@ def fig_metric(sweep: SweepAnalysis, metric: str, unit: str, meaning: str) -> Fi
     else:
         step = 1.0
     width = 0.08 * step   # side-by-side offset of the colours at one x, so their bars do not overlap
-    positives = []
+    positives, drawn = [], []   # drawn: the panels with a positive value (only those can be log-scaled)
     for ax, key in zip(axs, panel_keys):
+        n_before = len(positives)
         groups = _in_panel(sweep, key)
         for k, h in enumerate(hues):
             g = groups if h is None else groups[[_value(v) == h for v in groups[hue]]]
+            if not np.isfinite(g[f"{metric}_median"].to_numpy(float)).any():
+                continue   # no ok run of this colour in this panel: not in its legend either
             if x_axis:
                 g = g.iloc[sorted(range(len(g)), key=lambda i: _sort_key(g[x_axis].iloc[i]))]
                 xv = [xs_all.index(v) if not numeric else v for v in g[x_axis]]
@@ -376,6 +391,11 @@ def fig_metric(sweep: SweepAnalysis, metric: str, unit: str, meaning: str) -> Fi
             ax.vlines(x, q1, q3, color=color, lw=4.0, alpha=0.6, label="_quartiles")
             ax.plot(x, med, "o-" if numeric else "o", color=color, ms=5, lw=1.0, label=label)
             positives += [v for v in np.concatenate([lo, hi]) if np.isfinite(v) and v > 0]
+        if len(positives) > n_before:
+            drawn.append(ax)
+        if not ax.get_lines():
+            ax.text(0.5, 0.5, "no run ended ok", ha="center", va="center", transform=ax.transAxes, color="0.4")
+        ax.margins(x=0.12)
         if x_axis:
             ax.set_xlabel(_dotted(x_axis) + _unit_of(x_axis))
             if not numeric:
@@ -389,10 +409,10 @@ def fig_metric(sweep: SweepAnalysis, metric: str, unit: str, meaning: str) -> Fi
         if key:
             ax.set_title(group_label(roles["panels"], key), fontsize=8)
         ax.grid(True, alpha=0.3)
-        if hue:
+        if hue and ax.get_lines():
             ax.legend(fontsize=7, title=_dotted(hue), title_fontsize=7)
     if positives and max(positives) / min(positives) > 100.0:
-        for ax in axs[:len(panel_keys)]:
+        for ax in drawn:
             ax.set_yscale("log")
     for ax in axs[len(panel_keys):]:
         ax.set_visible(False)
@@ -411,14 +431,21 @@ def _unit_of(column: str) -> str:
     return " (–)"
 
 
+def _own_columns(run: pd.DataFrame, cols: list[str]) -> list[str]:
+    """The columns of ``cols`` this run has values in (the samples of several scenario kinds read
+    together have each other's columns, all NaN)."""
+    return [c for c in cols if np.isfinite(run[c].to_numpy(float)).any()]
+
+
 def _norm(run: pd.DataFrame, prefix: str):
-    cols = [c for c in run.columns if c.startswith(prefix) and len(c) == len(prefix) + 1]
+    cols = _own_columns(run, [c for c in run.columns if c.startswith(prefix) and len(c) == len(prefix) + 1])
     if not cols:
         return None
     return np.sqrt(np.sum(run[cols].to_numpy(float) ** 2, axis=1))
 
 
 def _max_over(run: pd.DataFrame, cols: list[str], absolute=False):
+    cols = _own_columns(run, cols)
     if not cols:
         return None
     x = run[cols].to_numpy(float)
@@ -456,8 +483,10 @@ def fig_time_series(fig_id: str, title: str, runs: list[tuple[str, pd.DataFrame]
     n = max(len(keys), 1)
     ncols = 2 if n > 2 else 1
     nrows = math.ceil(n / ncols)
-    fig, axs = _figure(fig_id, title, nrows, ncols, size=(10.0 if ncols == 2 else 6.5, 2.1 * nrows + 0.55 * nrows + 0.5),
-                       sharex=True, hspace=0.55, top=0.45)
+    legend_in = 0.2 * len(runs) + 0.15   # one line per run, below the panels
+    fig, axs = _figure(fig_id, title, nrows, ncols,
+                       size=(10.0 if ncols == 2 else 6.5, 2.1 * nrows + 0.55 * (nrows - 1) + 1.05 + legend_in),
+                       sharex=True, hspace=0.55, top=0.45, bottom=0.6 + legend_in)
     for ax, key in zip(axs, keys):
         vals = []
         for k, (label, sig, run) in enumerate(signals):
@@ -478,7 +507,12 @@ def fig_time_series(fig_id: str, title: str, runs: list[tuple[str, pd.DataFrame]
         ax.set_xlabel("t (s)")
         ax.xaxis.set_tick_params(labelbottom=True)
     if keys:
-        axs[0].legend(fontsize=7)
+        handles, labels = {}, []
+        for ax in axs[:len(keys)]:
+            for line in ax.get_lines():
+                handles.setdefault(line.get_label(), line)
+        fig.legend(list(handles.values()), list(handles), loc="lower left", fontsize=7, frameon=False,
+                   bbox_to_anchor=(0.0, 0.0), borderaxespad=0.3)
     else:
         axs[0].text(0.5, 0.5, "no signals in these runs' samples", ha="center", va="center",
                     transform=axs[0].transAxes)
