@@ -293,7 +293,7 @@ def test_render_writes_the_report(rendered, dataset):
     md = (out / "report.md").read_text()
     for fig_id in res.figures:
         assert f"id='{fig_id}'" in html and f"figures/{fig_id}.png" in md
-    assert html.count("data:image/png;base64,") == len(res.figures)   # self-contained
+    assert html.count("data:image/png;base64,") == len(res.figures) + len(res.sweep_figures)   # self-contained
     for fig_id in ("pm_fig5", "pm_fig6", "uy_fig3", "uy_fig4", "uy_fig6", "uy_fig7", "uy_jstar"):
         assert fig_id in res.missing
         assert re.search(rf"{fig_id}.{{0,80}}not in this dataset", html)

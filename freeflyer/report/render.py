@@ -448,11 +448,15 @@ overflow-x:auto;font-size:0.8em}.missing{color:#a60}h2{border-bottom:1px solid #
 @media (max-width:700px){body{margin:0.5em auto;padding:0 0.5em}h1{font-size:1.4em}}"""
 
 
-def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png", "svg")) -> RenderResult:
+def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png", "svg"),
+                  sweep_formats=("png",)) -> RenderResult:
     """Render the report of the runs under ``results_dir`` into ``out_dir`` (see module doc).
 
     Works on partial datasets: figures and claims whose runs are missing are listed as
     "not in this dataset"; incomplete or corrupt run directories are listed, not read.
+    ``formats``: of the papers' figures; ``sweep_formats``: of the sweep's own figures (PNG only
+    by default: there is one per headline metric and per colour of the sweep, and the SVG of each
+    doubles its drawing time — the 100-run report stays within 20 s).
     Raises FileNotFoundError if ``results_dir`` is not a directory."""
     root = Path(results_dir)
     if not root.is_dir():
@@ -502,7 +506,7 @@ def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png",
         warnings.simplefilter("ignore")   # corrupt records are listed from scan_runs
         table = load_run_table(root, on_error="skip")
     result.sweep = analyse_sweep(table) if len(table) else None
-    sweep_figs = _sweep_figures(result.sweep, df, fig_dir, formats)
+    sweep_figs = _sweep_figures(result.sweep, df, fig_dir, sweep_formats)
     result.sweep_figures = [f["id"] for f in sweep_figs]
     for stale in fig_dir.glob("sweep_*.*"):   # a sweep figure of an earlier render that is not made now
         if stale.stem not in result.sweep_figures:
@@ -531,7 +535,7 @@ def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png",
     ctx = dict(root=root, generated=generated, runs=runs, counts=counts, extras=extras,
                extra_problems=extra_problems, result=result, captions=captions, has_gif=has_gif, mc=mc,
                mc_missing=None if mc is not None else mc_missing, fig_dir=fig_dir,
-               report_prov=_report_provenance(), sweep_figs=sweep_figs,
+               report_prov=_report_provenance(), sweep_figs=sweep_figs, sweep_formats=sweep_formats,
                messages=grouped_messages(pd.DataFrame(runs, columns=["run", "status", "message"])))
     write_text_atomic(out / "index.html", _html(ctx))
     write_text_atomic(out / "report.md", _markdown(ctx))
@@ -666,8 +670,8 @@ def _html_sweep(ctx) -> list[str]:
     run_figs = [f for f in ctx["sweep_figs"] if f["kind"] == "runs"]
 
     def figure(f):
-        return (f"<figure id='{f['id']}'>{_img(ctx, f['id'])}<figcaption>{e(f['caption'])} "
-                f"[<a href='figures/{f['id']}.png'>PNG</a>, <a href='figures/{f['id']}.svg'>SVG</a>]"
+        files = ", ".join(f"<a href='figures/{f['id']}.{fmt}'>{fmt.upper()}</a>" for fmt in ctx["sweep_formats"])
+        return (f"<figure id='{f['id']}'>{_img(ctx, f['id'])}<figcaption>{e(f['caption'])} [{files}]"
                 "</figcaption></figure>")
 
     if metric_figs:   # side by side where the screen is wide enough
