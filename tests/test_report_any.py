@@ -172,3 +172,22 @@ def test_empty_or_damaged_folder_is_one_line_per_problem(sweep_dir, tmp_path):
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.count("\n") == 1 and record.name in proc.stderr and "corrupt run record" in proc.stderr
     assert not (tmp_path / "o2").exists()
+
+
+@pytest.mark.slow
+def test_readme_report_of_your_sweep_runs_verbatim(tmp_path):
+    """The README's "Report of your sweep" block, run as written (a real 8-run sweep, 0.5 s each)."""
+    text = (ROOT / "README.md").read_text()
+    m = re.search(r"<!-- report:sweep -->\s*```bash\n(.*?)```", text, re.S)
+    assert m, "README has no block marked report:sweep"
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run(["bash", "-e", "-c", m.group(1)], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=900, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    table = freeflyer.load_run_table(tmp_path / "my_sweep")
+    assert len(table) == 8
+    page = (tmp_path / "my_report" / "index.html").read_text()
+    for c in CONTROLLERS:
+        assert f"id='sweep_runs_controller_name_{c}'" in page
+    assert "id='sweep_peak_ee_err'" in page
