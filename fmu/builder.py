@@ -33,6 +33,8 @@ import casadi as ca
 import fmpy
 
 from freeflyer.model import codegen
+from freeflyer.model.derivatives import fmu_derivative_functions
+from freeflyer.model.dynamics import Layout
 from freeflyer.model.robot import Robot, load_robot
 from freeflyer.results.writer import file_mode
 
@@ -50,13 +52,20 @@ _FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform
 _FMI_HEADER_DIR = Path(fmpy.__file__).resolve().parent / "c-code"  # the standard headers FMPy ships
 # The Python plant's optimisation flags (so both compile the model alike), C99, and only the FMI
 # functions exported.
-CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden"]
+CFLAGS = [*codegen.CFLAGS, "-std=c99", "-fvisibility=hidden", "-DFF_PIN_GLIBC_BASELINE"]
 # model.c's functions (ff_state_derivative, ...) are internal: hidden in the source itself, so a
 # rebuild from sources/ without -fvisibility=hidden exports only the fmi* API (see ff_fmu.h).
 # The C library's declarations come first: they must keep their default visibility.
+# Oldest glibc the binary needs: pow and memcpy bound to their GLIBC_2.2.5 versions (see ff_fmu.h).
+# Only in the binary built here (-DFF_PIN_GLIBC_BASELINE, with -lm): a rebuild from sources/ by a
+# tool that does not link libm (FMPy's CMake) cannot bind a versioned pow, and uses its defaults.
+GLIBC_BASELINE_VERSION = "2.2.5"
+GLIBC_BASELINE = ("#if defined(FF_PIN_GLIBC_BASELINE) && defined(__GLIBC__) && defined(__x86_64__) && !defined(__ILP32__)\n"
+                  '__asm__(".symver pow,pow@GLIBC_2.2.5");\n__asm__(".symver memcpy,memcpy@GLIBC_2.2.5");\n#endif\n')
 _HIDDEN = ("/* freeflyer: internal to the FMU (only fmi2* / fmi3* are exported) */\n"
            "#include <math.h>\n#include <stdlib.h>\n#include <string.h>\n"
-           "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n")
+           "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n"
+           + GLIBC_BASELINE)
 _ZIP_DATE = (2000, 1, 1, 0, 0, 0)  # fixed timestamps: the same inputs give the same .fmu
 
 
@@ -196,6 +205,16 @@ def _tool_version() -> str:
         return "0+unknown"
 
 
+def model_functions(robot: Robot) -> dict:
+    """The CasADi Functions compiled into the FMU's ``model.c``: the model (FMU_FUNCTIONS) plus
+    its directional and adjoint derivatives (``ff_fmu_jvp``, ``ff_fmu_vjp``) for Model Exchange
+    and co-simulation importers that linearise -- one derivation, as the library's."""
+    functions = {k: robot.symbolic[k] for k in FMU_FUNCTIONS}
+    functions.update(fmu_derivative_functions(robot.symbolic, Layout(robot.planar, len(robot.joint_names)),
+                                              len(robot.body_names), len(robot.end_effector_names)))
+    return functions
+
+
 def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float = 1e-12) -> FMUPackage:
     """Generate the sources and model description of ``robot``'s FMU (no compilation)."""
     version = parse_version(version)
@@ -204,7 +223,7 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
             raise FMUBuildError(f"{key}: must be a number > 0 (got {val!r})")
     ident = model_identifier(robot)
     layout = model_variables(robot, ident, rtol=float(rtol), atol=float(atol))
-    model_c = codegen.generate_source({k: robot.symbolic[k] for k in FMU_FUNCTIONS}, prefix=ident)
+    model_c = codegen.generate_source(model_functions(robot), prefix=ident)
     sources: dict[str, str | bytes] = {
         "model.c": _HIDDEN + model_c,
         "ff_integrator.c": codegen.integrator_source(),
@@ -214,10 +233,16 @@ def package_fmu(robot: Robot, version: int, *, rtol: float = 1e-10, atol: float 
     }
     for h in _FMI_HEADERS[version]:
         sources[h] = (_FMI_HEADER_DIR / h).read_bytes()
-    # The token identifies this exact model: variables, sources and integrator defaults.
+    # The token (and the plant-FMU cache key) identifies this exact model: every attribute of
+    # every variable (declared bounds included), the code that writes the model description
+    # and the build (this file, model_description.py), the sources and the builder options.
     h = hashlib.sha256(f"fmi{version}|{ident}|{rtol!r}|{atol!r}|{' '.join(CFLAGS)}".encode())
     for v in layout.variables:
-        h.update(repr((v.name, v.vr, v.kind, v.unit, v.start)).encode())
+        h.update(repr(v).encode())
+    h.update(repr(sorted(layout.dependencies.items())).encode())
+    for module in ("model_description.py", "builder.py"):
+        h.update((Path(__file__).resolve().parent / module).read_bytes())
+    h.update((Path(codegen.__file__).resolve().parent / "derivatives.py").read_bytes())
     for name in sorted(sources):
         data = sources[name]
         h.update(name.encode() + b"\0" + (data if isinstance(data, bytes) else data.encode()) + b"\0")
@@ -284,7 +309,9 @@ def cached_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], version: An
     version = parse_version(version)
     compiler = find_compiler(cc)
     pkg = package_fmu(resolve_robot(robot), version, rtol=rtol, atol=atol)
-    path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{pkg.digest[:16]}.fmu"
+    # the compiler command is a builder option too (the digest covers everything else)
+    key = hashlib.sha256((pkg.digest + "|" + " ".join(compiler)).encode()).hexdigest()
+    path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{key[:16]}.fmu"
     if codegen.verified(path, "plant FMU") is None:  # missing, or damaged (then warned about)
         path.parent.mkdir(parents=True, exist_ok=True)
         with codegen.build_dir(path.parent) as tmp:
