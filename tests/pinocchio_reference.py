@@ -16,7 +16,10 @@ u          (f_B, n_B, tau), f and n at the spacecraft  f, n as ``fext`` on the r
 =========  ==========================================  ============================================
 
 Joints are matched by name (Pinocchio orders them depth-first by URDF tree,
-freeflyer by appendage).  The map q -> q_pin only uses Pinocchio itself (the
+freeflyer by appendage).  ``urdf=`` builds the reference from another URDF of the same robot
+(a third-party file that freeflyer imported): its revolute joints have one coordinate (the
+angle) instead of (cos, sin), and its root link frame need not sit at the spacecraft CM (the
+thrust then also has a moment about the root origin, from Pinocchio's own root-body CM).  The map q -> q_pin only uses Pinocchio itself (the
 spacecraft position is the system CM minus Pinocchio's CM offset), so comparing
 body poses, momenta etc. against freeflyer is a real cross-check.
 """
@@ -48,10 +51,10 @@ def wrap_angle(a):
 class PinocchioReference:
     """Pinocchio model of ``robot`` with conversions to and from freeflyer coordinates."""
 
-    def __init__(self, robot):
+    def __init__(self, robot, urdf: str | None = None):
         self.robot = robot
         self.planar = robot.planar
-        self.urdf = urdf_string(robot.description)
+        self.urdf = urdf_string(robot.description) if urdf is None else urdf
         model = pin.buildModelFromXML(self.urdf, pin.JointModelFreeFlyer())
         model.gravity.setZero()
         self.model = model
@@ -61,21 +64,29 @@ class PinocchioReference:
         self.n_joints = len(robot.joint_names)
         if model.nv != 6 + self.n_joints:
             raise ValueError(f"Pinocchio model has nv={model.nv}, expected {6 + self.n_joints}")
-        iq, iv = [], []
+        iq, iv, nqs = [], [], []
         for name in robot.joint_names:
             if not model.existJointName(name):
                 raise ValueError(f"joint {name!r} not in the Pinocchio model")
             jid = model.getJointId(name)
-            if model.nqs[jid] != 2 or model.nvs[jid] != 1:
-                raise ValueError(f"joint {name!r}: expected a continuous joint (nq=2, nv=1)")
+            if model.nqs[jid] not in (1, 2) or model.nvs[jid] != 1:
+                raise ValueError(f"joint {name!r}: expected a revolute (nq=1) or continuous joint (nq=2), nv=1")
             iq.append(model.idx_qs[jid])
             iv.append(model.idx_vs[jid])
-        self.idx_q = np.array(iq, dtype=int)  # cos entries; sin at idx_q + 1
+            nqs.append(model.nqs[jid])
+        nqs = np.array(nqs)
+        self.idx_q = np.array(iq, dtype=int)[nqs == 2]  # continuous: cos entries; sin at idx_q + 1
+        self.cont = np.flatnonzero(nqs == 2)            # their joints, in our order
+        self.idx_angle = np.array(iq, dtype=int)[nqs == 1]  # revolute: the angle itself
+        self.rev = np.flatnonzero(nqs == 1)
         self.idx_v = np.array(iv, dtype=int)
-        # Every joint is continuous, so Pinocchio's q is (p, quat, c1, s1, c2, s2, ...) and
+        # When every joint is continuous Pinocchio's q is (p, quat, c1, s1, c2, s2, ...) and
         # v is (v_lin, omega, theta_dot...) in its joint order; the integrator code uses slices.
-        if sorted(iq) != list(range(7, model.nq, 2)) or sorted(iv) != list(range(6, model.nv)):
+        self.all_continuous = sorted(iq) == list(range(7, model.nq, 2)) and len(self.rev) == 0
+        if sorted(iv) != list(range(6, model.nv)):
             raise ValueError("unexpected Pinocchio joint layout")
+        # the spacecraft CM in the root joint's frame (0 for our own export): where f_B acts
+        self.root_com = np.array(model.inertias[1].lever)
         self.nt = 2 if self.planar else 3
         self.nr = 1 if self.planar else 3
         self.total_mass = float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
@@ -109,8 +120,9 @@ class PinocchioReference:
         r_cm, quat, theta, r_cm_dot, omega, theta_dot = self._split(q, v)
         q_pin = np.zeros(self.nq)
         q_pin[3:7] = quat
-        q_pin[self.idx_q] = np.cos(theta)
-        q_pin[self.idx_q + 1] = np.sin(theta)
+        q_pin[self.idx_q] = np.cos(theta[self.cont])
+        q_pin[self.idx_q + 1] = np.sin(theta[self.cont])
+        q_pin[self.idx_angle] = theta[self.rev]
         v_pin = np.zeros(self.nv)
         v_pin[3:6] = omega
         v_pin[self.idx_v] = theta_dot
@@ -134,7 +146,7 @@ class PinocchioReference:
             f, n, tau = u[:3], u[3:6], u[6:]
         tau_pin = np.zeros(self.nv)
         tau_pin[self.idx_v] = tau
-        self._fext[1] = pin.Force(f, n)
+        self._fext[1] = pin.Force(f, n + np.cross(self.root_com, f))
         return tau_pin, self._fext
 
     def normalized(self, q_pin):
@@ -156,7 +168,9 @@ class PinocchioReference:
         """
         model, data = self.model, self.data
         qn = self.normalized(q_pin)
-        theta = np.arctan2(qn[self.idx_q + 1], qn[self.idx_q])
+        theta = np.empty(len(self.idx_v))
+        theta[self.cont] = np.arctan2(qn[self.idx_q + 1], qn[self.idx_q])
+        theta[self.rev] = qn[self.idx_angle]
         if v_pin is None:
             com = pin.centerOfMass(model, data, qn)
         else:
@@ -231,11 +245,12 @@ class PinocchioReference:
         """d/dt q_pin for Pinocchio's own coordinates (the tangent map, by hand).
 
         Root: position rate ``R v_lin``, quaternion rate ``1/2 q (x) (omega, 0)``;
-        continuous joints: ``(c, s)_dot = (-s, c) theta_dot``.  The raw (drifting)
+        continuous joints: ``(c, s)_dot = (-s, c) theta_dot`` (every joint continuous).  The raw (drifting)
         quaternion and (c, s) are differentiated, so their norms are invariants of
         the exact flow.  Written with scalars: numpy's small-array calls (np.cross
         alone is ~20 us) would dominate an integrator's right-hand side.
         """
+        assert self.all_continuous, "configuration_rate_pin: every joint must be continuous"
         x, y, z, w = q_pin[3:7].tolist()
         vx, vy, vz, wx, wy, wz = v_pin[:6].tolist()
         q_dot = np.empty(self.nq)

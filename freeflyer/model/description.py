@@ -40,6 +40,8 @@ __all__ = [
     "Appendage",
     "RobotDescription",
     "parse_robot",
+    "load_description",
+    "read_robot_yaml",
 ]
 
 _INERTIA_REL_TOL = 1e-12
@@ -384,17 +386,22 @@ def _limits(rd: _Reader, data, key, path, planar, planar_size) -> np.ndarray:
     return arr
 
 
-def load_description(path: str | Path) -> RobotDescription:
-    """Read and validate a robot YAML file."""
+def read_robot_yaml(path: str | Path) -> Any:
+    """The parsed content of a robot YAML file (not yet validated); one-line ValueError when it
+    cannot be read or is not YAML."""
     import yaml
 
     path = Path(path)
     try:
         text = path.read_text()
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read robot file ({exc.strerror})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read robot file ({getattr(exc, 'strerror', None) or exc})") from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    return parse_robot(data, source=str(path))
+
+
+def load_description(path: str | Path) -> RobotDescription:
+    """Read and validate a robot YAML file."""
+    return parse_robot(read_robot_yaml(path), source=str(path))

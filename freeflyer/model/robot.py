@@ -19,7 +19,8 @@ from freeflyer.model.description import RobotDescription, load_description, pars
 from freeflyer.model.dynamics import Layout, derive_functions, mass_parameters
 from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
 
-__all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
+__all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR", "ROBOT_FILE_READERS", "robot_file_mapping",
+           "parse_robot_file"]
 
 BUILTIN_ROBOT_DIR = Path(__file__).resolve().parents[1] / "robots"
 
@@ -28,13 +29,64 @@ def builtin_robot_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_ROBOT_DIR.glob("*.yaml"))
 
 
+def _yaml_mapping(path: Path):
+    from freeflyer.model.description import read_robot_yaml
+
+    return read_robot_yaml(path)
+
+
+def _urdf_mapping(path: Path):
+    from freeflyer.model.urdf import read_urdf_mapping
+
+    return read_urdf_mapping(path)
+
+
+def _urdf_parse(mapping, source: str) -> RobotDescription:
+    from freeflyer.model.urdf import parse_urdf_mapping
+
+    return parse_urdf_mapping(mapping, source)
+
+
+# Robot files by suffix: (reader: the file's content as a robot mapping -- the keys of a robot
+# YAML --, validator of that mapping). One table for load_robot and the pipelines' robot=<file>.
+ROBOT_FILE_READERS = {".yaml": (_yaml_mapping, parse_robot), ".yml": (_yaml_mapping, parse_robot),
+                      ".urdf": (_urdf_mapping, _urdf_parse)}
+
+
+def robot_file_mapping(path: str | Path) -> Any:
+    """The robot mapping a robot file holds (YAML as written, URDF converted); not yet validated.
+
+    Raises
+    ------
+    ValueError
+        One line: no such file, a suffix that is not a robot file's, unreadable or not representable.
+    """
+    path = Path(path).expanduser()
+    reader = ROBOT_FILE_READERS.get(path.suffix.lower())
+    if reader is None:
+        raise ValueError(f"{path}: not a robot file (a robot is a {', '.join(ROBOT_FILE_READERS)} file)")
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "no such file"
+        raise ValueError(f"{path}: {what} (give a robot {', '.join(ROBOT_FILE_READERS)} file)")
+    return reader[0](path)
+
+
+def parse_robot_file(path: str | Path, source: str | None = None) -> RobotDescription:
+    """The validated description of a robot file (:data:`ROBOT_FILE_READERS`); one-line ValueError."""
+    path = Path(path).expanduser()
+    mapping = robot_file_mapping(path)
+    return ROBOT_FILE_READERS[path.suffix.lower()][1](mapping, source or str(path))
+
+
 def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "auto", source: str | None = None) -> "Robot":
-    """A built-in robot by name, a robot YAML file, or a robot mapping.
+    """A built-in robot by name, a robot YAML or URDF file, or a robot mapping.
 
     Parameters
     ----------
     name_or_path : str, Path or mapping
-        ``"pm_planar_3arm"``, ``"uy_3dof"``, a path to a YAML file, or the parsed mapping.
+        ``"pm_planar_3arm"``, ``"uy_3dof"``, a path to a ``.yaml`` / ``.yml`` / ``.urdf`` file
+        (:data:`ROBOT_FILE_READERS`; ``~`` expanded, relative to the current folder), or the
+        parsed mapping.
     backend : {"auto", "compiled", "casadi"}
         ``compiled`` emits C and loads it (fast; needs a C compiler), ``casadi``
         evaluates the SX graph, ``auto`` compiles when a compiler exists.
@@ -42,9 +94,9 @@ def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "
     if isinstance(name_or_path, Mapping):
         desc = parse_robot(name_or_path, source=source or "<dict>")
     else:
-        path = Path(name_or_path)
-        if path.suffix in (".yaml", ".yml") or path.exists():
-            desc = load_description(path)
+        path = Path(name_or_path).expanduser()
+        if path.suffix.lower() in ROBOT_FILE_READERS or path.exists() or "/" in str(name_or_path):
+            desc = parse_robot_file(path, source)
         else:
             candidate = BUILTIN_ROBOT_DIR / f"{name_or_path}.yaml"
             if not candidate.exists():
