@@ -49,11 +49,12 @@ def app_argv_problem(command: str, args: list[str]) -> str | None:
     """A one-line problem with the overrides given to ``command``, checked before Hydra runs."""
     from freeflyer.pipelines import CONF_DIR
     from freeflyer.pipelines.overrides import override_problem
+    from freeflyer.pipelines.robots import config_dirs
 
     if any(a in ("-h", "--help", "--hydra-help", "-c", "--cfg", "--info", "-i") or a.startswith("--info")
            for a in args):
         return None  # a question about the config, not a run
-    return override_problem(args, CONF_DIR)
+    return override_problem(args, config_dirs(args, CONF_DIR))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -75,6 +76,9 @@ def main(argv: list[str] | None = None) -> None:
                   file=sys.stderr)
         sys.exit(0 if asked else 2)
     if not any(a in _COMPLETION_FLAGS for a in argv):
+        from freeflyer.pipelines.robots import absolute_robot_args
+
+        argv = absolute_robot_args(argv)   # robot=<file>: absolute, ~ expanded (pipelines/robots.py)
         problem = app_argv_problem(command, argv)
         if problem:
             print(f"error: {problem}", file=sys.stderr)

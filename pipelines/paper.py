@@ -83,15 +83,19 @@ def resolve_study(study: str) -> Path:
 def check_settings(cfg: DictConfig) -> Path:
     """One-line ValueError naming the key for a bad main-job setting; returns the study file.
     Runs before anything is written or compiled."""
-    from freeflyer.model.robot import builtin_robot_names
+    from freeflyer.model.robot import builtin_robot_names, parse_robot_file
+    from freeflyer.pipelines.robots import is_robot_path
 
     known = builtin_robot_names()
     robots = cfg.robots
     if not isinstance(robots, Sequence) or isinstance(robots, str) or not len(robots):
-        raise ValueError(f"robots: a list of robot names ({', '.join(known)}) or robot YAML files")
+        raise ValueError(f"robots: a list of robot names ({', '.join(known)}) or robot YAML/URDF files")
     for name in robots:
-        if not (name in known or (str(name).endswith((".yaml", ".yml")) and Path(str(name)).is_file())):
-            raise ValueError(f"robots: unknown robot {name!r} (built-ins: {', '.join(known)}; or a robot YAML file)")
+        if name in known:
+            continue
+        if not is_robot_path(str(name)):
+            raise ValueError(f"robots: unknown robot {name!r} (built-ins: {', '.join(known)}; or a robot YAML/URDF file)")
+        parse_robot_file(str(name))   # a one-line ValueError naming the file when it is not a robot
     for key, least in (("workers", 1), ("study_seeds", 0), ("seed", 0)):
         value = cfg[key]
         if key == "workers" and value is None:

@@ -46,6 +46,21 @@ def _log_path() -> str | None:
         return None
 
 
+def robot_source(cfg: DictConfig) -> str | None:
+    """Where the run's robot was read from (the run record's ``robot_source``), from Hydra's
+    record of the robot choice and its config sources; None outside a Hydra run of ``run``."""
+    from freeflyer.pipelines.robots import robot_source as find_source
+
+    try:
+        runtime = HydraConfig.get().runtime
+    except ValueError:  # not inside a Hydra app (the library, a test composing by hand)
+        return None
+    choice = runtime.choices.get("robot")
+    if choice is None:   # composed outside the run app (the main job's workers): the built-ins
+        return f"conf/robot/{cfg.robot.name}.yaml" if "robot" in cfg else None
+    return find_source(str(choice), OmegaConf.to_container(runtime.config_sources))
+
+
 def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None,
             plain: dict | None = None) -> dict:
     """Run one maneuver and record it under ``root``; returns the run's info (status, message,
@@ -60,9 +75,11 @@ def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None =
         from freeflyer.fmu.builder import cached_fmu
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
-    frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
+    source = robot_source(cfg)
+    frame, info = run_maneuver(plain, robot_source=source or f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
     record, row = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
-                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
+                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg),
+                                    robot_source=source)
     return {**info, "record": record, "row": row}
 
 
@@ -72,7 +89,8 @@ def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str
     plain = None if cfg is None else OmegaConf.to_container(cfg, resolve=True)
     record = records.write_failure(root, overrides, status, message, plain, log_path=log_path,
                                    config_yaml="" if cfg is None else OmegaConf.to_yaml(cfg),
-                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0)
+                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0,
+                                   robot_source=None if cfg is None else robot_source(cfg))
     return {"status": status, "message": message, "record": record}
 
 

@@ -6,7 +6,11 @@
 """
 from __future__ import annotations
 
+import contextlib
 import logging
+import resource
+import sys
+import time
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Mapping
@@ -66,8 +70,8 @@ def robot_file_mapping(path: str | Path) -> Any:
     if reader is None:
         raise ValueError(f"{path}: not a robot file (a robot is a {', '.join(ROBOT_FILE_READERS)} file)")
     if not path.is_file():
-        what = "is a folder" if path.is_dir() else "no such file"
-        raise ValueError(f"{path}: {what} (give a robot {', '.join(ROBOT_FILE_READERS)} file)")
+        what = "it is a folder" if path.is_dir() else "no such file"
+        raise ValueError(f"{path}: cannot read robot file ({what}; give a robot {', '.join(ROBOT_FILE_READERS)} file)")
     return reader[0](path)
 
 
@@ -562,8 +566,10 @@ def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
         else:
             try:
                 compiler = codegen.find_compiler()
-                symbolic = derive_functions(desc)
-                entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler), "compiled", symbolic)
+                with _build_notice(desc):
+                    symbolic = derive_functions(desc)
+                    entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler), "compiled",
+                                       symbolic)
             except codegen.CompilerError as exc:
                 if backend == "compiled":
                     raise codegen.CompilerError(f"backend='compiled': {exc}") from None
@@ -575,6 +581,26 @@ def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
         _CODE_CACHE.clear()
     _CODE_CACHE[key] = entry
     return entry
+
+
+@contextlib.contextmanager
+def _build_notice(desc: RobotDescription):
+    """One line on stderr before a robot's model is derived and compiled (a first run of a new
+    robot takes seconds to minutes; a cached one is loaded in milliseconds) and one after, with the
+    wall and CPU time (this process and the compiler processes)."""
+    dof = Layout(desc.planar, desc.n_joints).nv
+    print(f"freeflyer: compiling robot {desc.name!r} ({dof} DOF) into {codegen.cache_dir()} "
+          f"(once; later runs load it)", file=sys.stderr, flush=True)
+    wall, cpu = time.perf_counter(), _cpu_seconds()
+    yield
+    print(f"freeflyer: compiled robot {desc.name!r} ({dof} DOF) in {time.perf_counter() - wall:.1f} s "
+          f"({_cpu_seconds() - cpu:.1f} s CPU, compiler included)", file=sys.stderr, flush=True)
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished child processes (the C compiler)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def _geometry_key(desc: RobotDescription) -> str:

@@ -243,7 +243,11 @@ _RECORD_TAIL = [("n_samples", pa.int64(), "rows in the samples file (0: no sampl
                 ("log_path", pa.string(), "Submitit log of the job that ran it (null outside Submitit)"),
                 ("samples_path", pa.string(), "samples file, relative to the results root"),
                 ("samples_columns", pa.string(), "comma-separated sample columns (integrity check)"),
-                ("config", pa.string(), "resolved config, YAML")]
+                ("config", pa.string(), "resolved config, YAML"),
+                # The robot's content is in `config` and in the run id; where it was read from is
+                # not (the same robot at two paths is one run): conf/robot/<name>.yaml, a user
+                # config folder's robot/<name>.yaml, or the robot file typed (YAML, URDF).
+                ("robot_source", pa.string(), "where the robot came from (not part of the run id)")]
 
 
 @functools.lru_cache(maxsize=1)
@@ -291,7 +295,7 @@ def _samples_table(rid: str, params: dict, frame: pd.DataFrame) -> pa.Table:
 
 def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[str, Any], *,
               overrides=(), wall_time_s: float = math.nan, log_path: str | None = None,
-              config_yaml: str = "") -> tuple[Path, dict]:
+              config_yaml: str = "", robot_source: str | None = None) -> tuple[Path, dict]:
     """Write run ``cfg``'s samples (when it has any), then its run record; returns the record's
     path and its row."""
     rid = run_id(cfg)
@@ -308,13 +312,14 @@ def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[s
     row = {"run": rid, "status": str(info["status"]), "message": str(info.get("message") or ""),
            "overrides": [str(o) for o in overrides], **params, **run_metrics(frame, info),
            "n_samples": len(frame), "t_end": t_end, "wall_time_s": float(wall_time_s),
-           "log_path": log_path, "config": config_yaml,
+           "log_path": log_path, "config": config_yaml, "robot_source": robot_source,
            "samples_path": str(samples.relative_to(root)) if len(frame) else None, "samples_columns": columns}
     return _write_record(record, row), row
 
 
 def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, Any] | None = None, *,
-                  log_path: str | None = None, config_yaml: str = "", wall_time_s: float = math.nan) -> Path:
+                  log_path: str | None = None, config_yaml: str = "", wall_time_s: float = math.nan,
+                  robot_source: str | None = None) -> Path:
     """Record a run that produced no samples: a config that could not be composed (``cfg`` None,
     id from the overrides), or a composed run that failed, errored or timed out before writing."""
     rid = run_id(cfg) if cfg is not None else overrides_run_id(overrides)
@@ -323,7 +328,7 @@ def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, 
     row = {"run": rid, "status": status, "message": message, "overrides": [str(o) for o in overrides],
            **parameter_values(cfg), **run_metrics(pd.DataFrame(), {}), "n_samples": 0, "t_end": math.nan,
            "wall_time_s": float(wall_time_s), "log_path": log_path, "config": config_yaml,
-           "samples_path": None, "samples_columns": ""}
+           "robot_source": robot_source, "samples_path": None, "samples_columns": ""}
     return _write_record(record, row)
 
 
