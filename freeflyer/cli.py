@@ -57,6 +57,20 @@ def app_argv_problem(command: str, args: list[str]) -> str | None:
     return override_problem(args, config_dirs(args, CONF_DIR))
 
 
+def _config_dir_first(argv: list[str]) -> list[str]:
+    """``--config-dir DIR`` (``-cd DIR``, ``--config-dir=DIR``) moved before the overrides: Hydra's
+    argument parser takes it only there (after an override it is "unrecognized")."""
+    front, rest, i = [], [], 0
+    while i < len(argv):
+        if argv[i] in ("--config-dir", "-cd") and i + 1 < len(argv):
+            front += argv[i:i + 2]
+            i += 2
+            continue
+        (front if argv[i].startswith("--config-dir=") else rest).append(argv[i])
+        i += 1
+    return front + rest
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point ``freeflyer``."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -78,7 +92,7 @@ def main(argv: list[str] | None = None) -> None:
     if not any(a in _COMPLETION_FLAGS for a in argv):
         from freeflyer.pipelines.robots import absolute_robot_args
 
-        argv = absolute_robot_args(argv)   # robot=<file>: absolute, ~ expanded (pipelines/robots.py)
+        argv = absolute_robot_args(_config_dir_first(argv))   # robot=<file>: absolute, ~ expanded
         problem = app_argv_problem(command, argv)
         if problem:
             print(f"error: {problem}", file=sys.stderr)

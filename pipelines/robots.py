@@ -38,9 +38,11 @@ def _suffixes() -> tuple[str, ...]:
 
 def is_robot_path(value: str) -> bool:
     """A robot choice that names a file: it has a folder separator, starts with ``~`` or ``.``,
-    or ends like a robot file (``.yaml``, ``.yml``, ``.urdf``). Anything else is a config name."""
+    ends like a robot file (``.yaml``, ``.yml``, ``.urdf``) or is a file of the current folder.
+    Anything else is a config name."""
     value = value.strip()
-    return bool(value) and ("/" in value or value.startswith(("~", ".")) or value.lower().endswith(_suffixes()))
+    return bool(value) and ("/" in value or value.startswith(("~", ".")) or value.lower().endswith(_suffixes())
+                            or ("." in value and Path(value).is_file()))
 
 
 def _absolute(value: str, cwd: Path) -> str:
