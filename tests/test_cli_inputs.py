@@ -90,7 +90,7 @@ def test_report_and_paper_arguments(tmp_path, capsys, monkeypatch):
         (["report", f"results={tmp_path / 'res'}", f"out={afile}"],
          f"error: out={afile}: {afile} is a file; give a folder for the report"),
         (["paper", "robots=[nope]", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],
-         f"error: robots: unknown robot 'nope' (built-ins: {', '.join(builtin_robot_names())}; or a robot YAML file)"),
+         f"error: robots: unknown robot 'nope' (built-ins: {', '.join(builtin_robot_names())}; or a robot YAML/URDF file)"),
         (["paper", "study=/nonexistent.yaml", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],
          "error: study=/nonexistent.yaml: no such study file (give a YAML path or one of uncertainty_study)"),
         (["paper", "workers=-1", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],

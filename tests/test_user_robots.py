@@ -214,3 +214,35 @@ def test_bad_robot_file_is_one_line_exit_2_nothing_written(work, case):
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
     assert lines[0].startswith(f"error: {work / path}: ") and words in lines[0], lines[0]
     assert sorted(p.name for p in work.iterdir()) == before
+
+
+def test_robot_paths_made_absolute_before_hydra(tmp_path, monkeypatch):
+    """Relative to the current folder, ``~`` expanded, in single choices and sweep lists; names,
+    sweep functions and other keys untouched."""
+    from freeflyer.pipelines.robots import absolute_robot_args, is_robot_path
+
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    args = ["robot=a.yaml,~/r/b.urdf,pm_planar_3arm", "-m", "scenario=x.yaml", "robot=choice(a.yaml,b.yaml)"]
+    assert absolute_robot_args(args, cwd=tmp_path / "cwd") == [
+        f"robot={tmp_path / 'cwd' / 'a.yaml'},{tmp_path / 'home' / 'r' / 'b.urdf'},pm_planar_3arm",
+        "-m", "scenario=x.yaml", "robot=choice(a.yaml,b.yaml)"]
+    assert not is_robot_path("uy_3dof") and is_robot_path("./x") and is_robot_path("sub/x")
+
+
+def test_precheck_lists_every_config_folder(tmp_path, monkeypatch):
+    from freeflyer.pipelines import CONF_DIR
+    from freeflyer.pipelines.overrides import override_problem
+    from freeflyer.pipelines.robots import config_dirs
+
+    for name in ("env", "cd", "sp"):
+        (tmp_path / name / "robot").mkdir(parents=True)
+        (tmp_path / name / "robot" / f"{name}_bot.yaml").write_text(_spatial_yaml(f"{name}_bot"))
+    monkeypatch.setenv("FREEFLYER_CONFIG_PATH", str(tmp_path / "env"))
+    args = ["--config-dir", str(tmp_path / "cd"), f"hydra.searchpath=[file://{tmp_path / 'sp'}]"]
+    dirs = config_dirs(args, CONF_DIR)
+    assert dirs == [Path(CONF_DIR), tmp_path / "env", tmp_path / "cd", tmp_path / "sp"]
+    for name in ("env", "cd", "sp"):
+        assert override_problem([*args, f"robot={name}_bot"], dirs) is None
+    problem = override_problem([*args, "robot=nobody"], dirs)
+    for name in ("env", "cd", "sp"):
+        assert f"{tmp_path / name / 'robot'} has {name}_bot" in problem
