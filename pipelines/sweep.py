@@ -157,7 +157,9 @@ def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], 
         stale, _ = records.record_paths(root, None, records.overrides_run_id(job))
         if cfg is None:
             plan.state, plan.status, plan.message = "invalid", "failed", error
-            plan.record = records.write_failure(root, job, "failed", f"config: {error}")
+            plan.record = stale
+            if not _recorded_as(stale, "failed", f"config: {error}"):   # written once, not on every rerun
+                records.write_failure(root, job, "failed", f"config: {error}")
         else:
             stale.unlink(missing_ok=True)   # it composes now: an earlier "cannot compose" record is void
             plan.run = records.run_id(cfg)
@@ -174,6 +176,15 @@ def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], 
                 plan.message = why
         plans.append(plan)
     return plans
+
+
+def _recorded_as(record: Path, status: str, message: str) -> bool:
+    """Whether ``record`` is readable and says ``status`` with ``message``."""
+    try:
+        rec = records.read_record(record)
+    except Exception:  # noqa: BLE001 -- missing or damaged: (re)write it
+        return False
+    return rec["status"] == status and rec["message"] == message
 
 
 def _timeout_like(exc: BaseException | None) -> bool:

@@ -63,8 +63,8 @@ def dataset(tmp_path_factory):
     (root / "selfcheck.json").write_text("{not json")
     (root / "ids.json").write_text(json.dumps(ids))
     # a run that was interrupted between its samples and its run record
-    (some,) = (root / "samples" / "robot=uy_3dof" / "scenario=uy_capture").glob("controller=rmrc/*.parquet")
-    incomplete = root / "samples" / "robot=uy_3dof" / "scenario=uy_deploy" / "controller=rmrc" / "0123456789ab.parquet"
+    (some,) = root.glob("samples/*/robot=uy_3dof/scenario=uy_capture/controller=rmrc/*.parquet")
+    incomplete = some.parents[2] / "scenario=uy_deploy" / "controller=rmrc" / "0123456789ab.parquet"
     incomplete.parent.mkdir(parents=True)
     shutil.copy(some, incomplete)
     return root
@@ -330,9 +330,10 @@ def test_runs_and_provenance_listed(rendered, ids):
 # ----------------------------------------------------------------------------- command line
 def test_cli_partial_dataset_and_missing_dir(dataset, tmp_path):
     partial = tmp_path / "partial"
-    for tree in ("runs", "samples"):
-        rel = Path(tree, "robot=pm_spatial_2arm", "scenario=pm_3d_singularity")
-        shutil.copytree(dataset / rel, partial / rel)
+    for tree in ("runs", "samples/*"):
+        for src in dataset.glob(f"{tree}/robot=pm_spatial_2arm/scenario=pm_3d_singularity"):
+            rel = src.relative_to(dataset)
+            shutil.copytree(src, partial / rel)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pipelines.report", f"hydra.run.dir={tmp_path / 'hydra'}"]
     proc = subprocess.run(cmd + [f"results={partial}", f"out={out}", "gif_frames=2"], cwd=ROOT,

@@ -73,7 +73,9 @@ def test_layout_is_fixed_and_readers_see_only_records(root):
     visible = [p for p in root.rglob("*") if p.is_file() and not any(s.startswith(".") for s in p.relative_to(root).parts)]
     assert all(p.suffix == ".parquet" and re.fullmatch(r"[0-9a-f]{12}|x[0-9a-f]{11}", p.stem) for p in visible)
     for p in visible:   # every record at the same depth, the same keys
-        assert [s.split("=")[0] for s in p.relative_to(root).parts[1:4]] == ["robot", "scenario", "controller"]
+        keys = [s.split("=")[0] for s in p.relative_to(root).parts[1:-1]]
+        assert keys == (["robot", "scenario", "controller"] if p.parts[len(root.parts)] == "runs"
+                        else ["columns", "robot", "scenario", "controller"])
     mask = os.umask(0)
     os.umask(mask)
     assert {p.stat().st_mode & 0o777 for p in visible} == {0o666 & ~mask}
@@ -123,7 +125,7 @@ def test_samples_in_every_reader(root):
     con = duckdb.connect()
     got = con.execute(f"select count(*), count(distinct run) from read_parquet('{samples}', union_by_name=true)").fetchone()
     assert got == (len(with_samples), with_samples.run.nunique())
-    pm = f"{root}/samples/robot=pm_planar_3arm/**/*.parquet"     # one scenario kind: no union_by_name
+    pm = f"{root}/samples/*/robot=pm_planar_3arm/**/*.parquet"     # one scenario kind: no union_by_name
     assert con.execute(f"select count(*) from read_parquet('{pm}') where uncertainty_level = 0").fetchone()[0] == \
         len(with_samples[(with_samples.uncertainty_level == 0) & (with_samples.robot_name == "pm_planar_3arm")])
     assert pl.scan_parquet(pm).select(pl.len()).collect().item() == (with_samples.robot_name == "pm_planar_3arm").sum()
@@ -132,7 +134,7 @@ def test_samples_in_every_reader(root):
     ds = freeflyer.results_dataset(root)        # unified by name across kinds
     assert ds.count_rows() == len(with_samples) and "ee_pos_err_hand" in ds.schema.names
     assert ds.schema.field("uncertainty_seed").type == pa.int64()
-    assert len(pd.read_parquet(root / "samples")) == len(with_samples)
+    assert sum(len(pd.read_parquet(f)) for f in freeflyer.results.dataset.sample_kinds(root).values()) == len(with_samples)
     assert df.uncertainty_level.dtype == np.float64 and str(df.uncertainty_seed.dtype) == "Int64"
     assert (df.groupby("run").t.count()[with_samples.run.unique()] == 11).all()   # 0.5 s at 20 Hz, both ends
 
@@ -177,7 +179,7 @@ def test_rerun_retries_exactly_the_right_runs(root, tmp_path):
                         & table.scenario_name.eq("pm_capture")].index)
     assert len(a_ok) == 8
     rec = {r: next(d.glob(f"runs/*/*/*/{r}.parquet")) for r in table.index}
-    smp = {r: next(d.glob(f"samples/*/*/*/{r}.parquet"), None) for r in table.index}
+    smp = {r: next(d.glob(f"samples/*/*/*/*/{r}.parquet"), None) for r in table.index}
     interrupted, corrupt, errored, timed_out, wrong_cols, *kept = a_ok
     rec[interrupted].unlink()                       # samples written, record not: interrupted
     rec[corrupt].write_bytes(rec[corrupt].read_bytes()[:100])   # truncated
@@ -191,8 +193,8 @@ def test_rerun_retries_exactly_the_right_runs(root, tmp_path):
     assert "8 ok" in _summary(proc) and "3 skipped" in _summary(proc)
     after = {r: p.stat().st_mtime_ns for r, p in rec.items() if p.exists()}
     rerun = {r for r in before if after[r] != before[r]} | {interrupted}
-    assert rerun - set(table[table.controller_name.isna()].index) == {interrupted, corrupt, errored, timed_out,
-                                                                       wrong_cols}
+    # exactly these; the records of configs that cannot be composed are written once, not on every rerun
+    assert rerun == {interrupted, corrupt, errored, timed_out, wrong_cols}
     assert len(list(d.glob("runs/*/*/*/*.parquet"))) == len(table)        # never a duplicate
     cols = [c for c in load_results(root).columns if c != "message"]
     pd.testing.assert_frame_equal(load_results(root)[cols].sort_values(["run", "t"]).reset_index(drop=True),

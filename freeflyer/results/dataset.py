@@ -24,7 +24,7 @@ from freeflyer.results import records
 from freeflyer.results.writer import write_table_atomic
 
 __all__ = ["DatasetError", "config_value", "find_runs", "read_run", "load_run_table", "load_results",
-           "results_dataset", "run_status", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
+           "results_dataset", "run_status", "sample_kinds", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
 
 OLD_RESULTS_FILE = "results.parquet"   # the layout before issue 9
 # Config values the report selects runs by (``scenario.name`` is the column ``scenario_name``).
@@ -32,7 +32,8 @@ IDENTITY_KEYS = ("scenario_name", "robot_name", "controller_name", "controller_a
                  "uncertainty_level", "uncertainty_seed", "planner_decel_ratio", "planner_grasp_misalignment_deg")
 _RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
 _CACHE = Path(records.HIDDEN_DIR, "run_table.parquet")   # see _run_table
-_SAMPLES_GLOB = f"{records.SAMPLES_DIR}/*/*/*/*.parquet"
+_SAMPLES_GLOBS = (f"{records.SAMPLES_DIR}/{records.SAMPLES_KIND_KEY}=*/*/*/*/*.parquet",
+                  f"{records.SAMPLES_DIR}/robot=*/*/*/*.parquet")    # the layout before the columns= level
 
 
 # integer parameters stay integers when some runs have none (a config that did not compose)
@@ -60,10 +61,23 @@ def find_runs(root) -> list[Path]:
     return sorted(_check_root(root).glob(_RECORD_GLOB))
 
 
+def _samples_files(root: Path) -> list[Path]:
+    return sorted(p for pattern in _SAMPLES_GLOBS for p in root.glob(pattern))
+
+
 def _orphans(root: Path, record_paths: list[Path]) -> list[Path]:
     """Samples files with no run record: runs interrupted between the two writes (or in progress)."""
     have = {p.relative_to(root / records.RUNS_DIR) for p in record_paths}
-    return [p for p in sorted(root.glob(_SAMPLES_GLOB)) if p.relative_to(root / records.SAMPLES_DIR) not in have]
+    return [p for p in _samples_files(root) if Path(*p.relative_to(root / records.SAMPLES_DIR).parts[-4:]) not in have]
+
+
+def sample_kinds(root) -> dict[str, Path]:
+    """kind -> folder of every ``samples/columns=<kind>/`` folder under ``root``: each holds samples
+    with identical columns, which any Parquet reader reads whole in one call
+    (:func:`freeflyer.results.records.samples_kind`)."""
+    base = _check_root(root) / records.SAMPLES_DIR
+    prefix = f"{records.SAMPLES_KIND_KEY}="
+    return {p.name[len(prefix):]: p for p in sorted(base.glob(prefix + "*")) if p.is_dir()}
 
 
 def _problem(on_error: str, problems: list[str], text: str) -> None:
@@ -283,15 +297,16 @@ def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
 
 def results_dataset(root, what: str = "samples") -> pads.Dataset:
     """The samples (``what="samples"``) or run records (``"runs"``) under ``root`` as a pyarrow
-    dataset with the Hive partitions ``robot``, ``scenario``, ``controller``; samples of
-    different scenario kinds are unified by column name."""
+    dataset with the Hive partitions ``robot``, ``scenario``, ``controller`` (and the samples'
+    ``columns``); samples of different kinds are unified by column name (absent columns null)."""
     root = _check_root(root)
     if what not in ("samples", "runs"):
         raise ValueError(f"what: 'samples' or 'runs' (got {what!r})")
-    files = sorted(root.glob(_SAMPLES_GLOB if what == "samples" else _RECORD_GLOB))
+    files = _samples_files(root) if what == "samples" else sorted(root.glob(_RECORD_GLOB))
     base = root / (records.SAMPLES_DIR if what == "samples" else records.RUNS_DIR)
-    part = pads.partitioning(pa.schema([("robot", pa.string()), ("scenario", pa.string()),
-                                        ("controller", pa.string())]), flavor="hive")
+    keys = ([(records.SAMPLES_KIND_KEY, pa.string())] if what == "samples" else []) + \
+        [("robot", pa.string()), ("scenario", pa.string()), ("controller", pa.string())]
+    part = pads.partitioning(pa.schema(keys), flavor="hive")
     if what == "runs":
         schema = records.run_schema()
     else:

@@ -3,7 +3,8 @@
 ::
 
     <root>/runs/robot=<r>/scenario=<s>/controller=<c>/<run>.parquet      one row: the run table
-    <root>/samples/robot=<r>/scenario=<s>/controller=<c>/<run>.parquet   one row per output sample
+    <root>/samples/columns=<k>/robot=<r>/scenario=<s>/controller=<c>/<run>.parquet   one row per sample
+                                                       (<k>: the sample columns, samples_kind)
     <root>/.hydra/ , <root>/.submitit/                                    sweep bookkeeping, logs
 
 ``<run>`` is the run id: a hash of the canonical resolved config (numbers compared as numbers,
@@ -36,10 +37,12 @@ import pyarrow.parquet as pq
 from freeflyer.results.writer import provenance, write_table_atomic
 
 __all__ = ["STATUSES", "KEPT", "RETRIED", "RUNS_DIR", "SAMPLES_DIR", "HIDDEN_DIR", "run_id", "canonical_config",
-           "parameter_fields", "parameter_values", "run_metrics", "run_schema", "record_paths", "write_run",
+           "parameter_fields", "parameter_values", "run_metrics", "run_schema", "record_paths", "samples_file",
+           "samples_kind", "SAMPLES_KIND_KEY", "write_run",
            "write_failure", "record_state", "read_record", "overrides_run_id", "NOT_PARAMETERS"]
 
 RUNS_DIR, SAMPLES_DIR, HIDDEN_DIR = "runs", "samples", ".hydra"
+SAMPLES_KIND_KEY = "columns"   # samples/columns=<kind>/...: see samples_kind
 
 # status -> (meaning, what a rerun of the sweep does)
 STATUSES = {
@@ -179,49 +182,58 @@ _METRICS = [
     ("thrust_impulse", pa.float64(), "N s, integral of |f| dt (trapezoidal)"),
     ("peak_base_torque", pa.float64(), "N m, max |n| of the base torque"),
     ("peak_joint_torque", pa.float64(), "N m, max |u| over joints"),
-    ("peak_counter_momentum", pa.float64(), "N m s, U&Y: max |L_c| of the attitude control (NaN without)"),
-    ("peak_base_rotation", pa.float64(), "rad, U&Y: max base attitude change (NaN without)"),
+    ("peak_counter_momentum", pa.float64(), "N m s, U&Y: max |L_c| of the attitude control (null without)"),
+    ("peak_base_rotation", pa.float64(), "rad, U&Y: max base attitude change (null without)"),
     ("capture_start", pa.float64(), "s, P&M: first switch to the capture phase (null without)"),
     ("n_replans", pa.int64(), "chase re-plans"),
     ("saturation_counts", pa.map_(pa.string(), pa.int64()), "actuator -> control steps saturated"),
 ]
 
 
-def _norm_peak(frame: pd.DataFrame, prefix: str, axes=("x", "y", "z")) -> tuple[float, np.ndarray | None]:
+def _norm_peak(frame: pd.DataFrame, prefix: str, axes=("x", "y", "z")) -> tuple[float | None, np.ndarray | None]:
     cols = [f"{prefix}{a}" for a in axes if f"{prefix}{a}" in frame.columns]
     if not cols:
-        return math.nan, None
+        return None, None
     mag = np.sqrt(np.sum(frame[cols].to_numpy(float) ** 2, axis=1))
-    return (float(np.nanmax(mag)) if len(mag) and np.isfinite(mag).any() else math.nan), mag
+    return _nanmax(mag), mag
 
 
-def _nanmax(x) -> float:
+def _nanmax(x) -> float | None:
+    """Max over the finite values; None (a NULL: the measure does not apply) when there are none.
+    NULL rather than NaN so SQL aggregates skip it as pandas skips NaN: DuckDB and Polars order
+    NaN above every number, so a NaN would be a median's or max's value (issue 19)."""
     x = np.asarray(x, float)
-    return float(np.nanmax(x)) if x.size and np.isfinite(x).any() else math.nan
+    return float(np.nanmax(x)) if x.size and np.isfinite(x).any() else None
+
+
+def _finite_or_none(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
 
 
 def run_metrics(frame: pd.DataFrame, info: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The run table's headline measures of one run's samples (NaN where a run has no such signal)."""
+    """The run table's headline measures of one run's samples (None -- NULL in the record -- where
+    a run has no such signal, or the signal has no finite value)."""
     info = info or {}
     ee_cols = [c for c in frame.columns if c.startswith("ee_pos_err_")]
     peak_by = {c[len("ee_pos_err_"):]: _nanmax(frame[c]) for c in ee_cols}
-    final_by = {c[len("ee_pos_err_"):]: (float(frame[c].iloc[-1]) if len(frame) else math.nan) for c in ee_cols}
+    final_by = {c[len("ee_pos_err_"):]: _finite_or_none(frame[c].iloc[-1]) if len(frame) else None for c in ee_cols}
     peak_thrust, thrust = _norm_peak(frame, "u_f_")
-    impulse = math.nan
+    impulse = None
     if thrust is not None and len(frame) > 1:
         t = frame["t"].to_numpy(float)
-        impulse = float(np.sum(0.5 * (thrust[1:] + thrust[:-1]) * np.diff(t)))
+        impulse = _finite_or_none(np.sum(0.5 * (thrust[1:] + thrust[:-1]) * np.diff(t)))
     joints = [c for c in frame.columns if c.startswith("u_") and not c.startswith(("u_f_", "u_n_"))]
     starts = [float(v) for v in (info.get("capture_start") or {}).values()]
     return {
-        "peak_ee_err": _nanmax(list(peak_by.values())) if peak_by else math.nan,
-        "final_ee_err": _nanmax(list(final_by.values())) if final_by else math.nan,
+        "peak_ee_err": _nanmax([v for v in peak_by.values() if v is not None]),
+        "final_ee_err": _nanmax([v for v in final_by.values() if v is not None]),
         "peak_ee_err_by_ee": list(peak_by.items()), "final_ee_err_by_ee": list(final_by.items()),
         "peak_thrust": peak_thrust, "thrust_impulse": impulse,
         "peak_base_torque": _norm_peak(frame, "u_n_")[0],
-        "peak_joint_torque": _nanmax(np.abs(frame[joints].to_numpy(float))) if joints and len(frame) else math.nan,
+        "peak_joint_torque": _nanmax(np.abs(frame[joints].to_numpy(float))) if joints and len(frame) else None,
         "peak_counter_momentum": _norm_peak(frame, "lc_")[0],
-        "peak_base_rotation": _nanmax(np.abs(frame["base_rotation"])) if "base_rotation" in frame else math.nan,
+        "peak_base_rotation": _nanmax(np.abs(frame["base_rotation"])) if "base_rotation" in frame else None,
         "capture_start": min(starts) if starts else None,
         "n_replans": len(info.get("replans") or []),
         "saturation_counts": [(str(k), int(v)) for k, v in (info.get("saturation_counts") or {}).items()],
@@ -270,13 +282,43 @@ def _part(value) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", text)
 
 
+def _sub(cfg: Mapping[str, Any] | None, rid: str) -> Path:
+    return Path(f"robot={_part(_get(cfg, ('robot', 'name')) if cfg else None)}",
+                f"scenario={_part(_get(cfg, ('scenario', 'name')) if cfg else None)}",
+                f"controller={_part(_get(cfg, ('controller', 'name')) if cfg else None)}", f"{rid}.parquet")
+
+
 def record_paths(root, cfg: Mapping[str, Any] | None, rid: str) -> tuple[Path, Path]:
-    """(run record, samples file) of run ``rid`` under ``root``."""
-    sub = Path(f"robot={_part(_get(cfg, ('robot', 'name')) if cfg else None)}",
-               f"scenario={_part(_get(cfg, ('scenario', 'name')) if cfg else None)}",
-               f"controller={_part(_get(cfg, ('controller', 'name')) if cfg else None)}", f"{rid}.parquet")
+    """(run record, samples file of the layout without the ``columns=`` level) of run ``rid``
+    under ``root``; where the samples are: the record's ``samples_path`` (:func:`samples_file`)."""
+    sub = _sub(cfg, rid)
     root = Path(root)
     return root / RUNS_DIR / sub, root / SAMPLES_DIR / sub
+
+
+def samples_kind(schema: pa.Schema) -> str:
+    """8 hex digits of the SHA-256 of the sample columns' names and types, in order.
+
+    Samples files of one ``samples/columns=<kind>/`` folder have identical columns, so every
+    Parquet reader reads such a folder whole in one call; samples of different kinds (robots,
+    scenario signals) have different columns and are never mixed in one folder: pandas, pyarrow
+    and Polars take a folder's schema from its first file and would drop the others' columns
+    (issue 19). A fixed schema for every kind is not possible: columns are named by the robot's
+    coordinates, actuators and end effectors."""
+    text = ",".join(f"{f.name}:{f.type}" for f in schema)
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
+def samples_file(root, cfg: Mapping[str, Any] | None, rid: str, kind: str) -> Path:
+    """``<root>/samples/columns=<kind>/robot=<r>/scenario=<s>/controller=<c>/<rid>.parquet``."""
+    return Path(root) / SAMPLES_DIR / f"{SAMPLES_KIND_KEY}={kind}" / _sub(cfg, rid)
+
+
+def _samples_of(root, cfg: Mapping[str, Any] | None, rid: str) -> list[Path]:
+    """Every samples file of run ``rid`` (any kind, and the layout without the kind level)."""
+    sub = _sub(cfg, rid)
+    base = Path(root) / SAMPLES_DIR
+    return [p for p in [base / sub, *base.glob(f"{SAMPLES_KIND_KEY}=*/{sub}")] if p.exists()]
 
 
 def _samples_table(rid: str, params: dict, frame: pd.DataFrame) -> pa.Table:
@@ -295,21 +337,24 @@ def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[s
     """Write run ``cfg``'s samples (when it has any), then its run record; returns the record's
     path and its row."""
     rid = run_id(cfg)
-    record, samples = record_paths(root, cfg, rid)
+    record, _ = record_paths(root, cfg, rid)
     params = parameter_values(cfg)
     columns = ""
+    samples = None
     if len(frame):
         table = _samples_table(rid, params, frame)
         columns = ",".join(table.column_names)
+        samples = samples_file(root, cfg, rid, samples_kind(table.schema))
         write_table_atomic(samples, table)
-    else:
-        samples.unlink(missing_ok=True)
-    t_end = float(frame["t"].iloc[-1]) if len(frame) and "t" in frame else math.nan
+    for stale in _samples_of(root, cfg, rid):   # an earlier attempt's samples of another kind
+        if stale != samples:
+            stale.unlink(missing_ok=True)
+    t_end = float(frame["t"].iloc[-1]) if len(frame) and "t" in frame else None
     row = {"run": rid, "status": str(info["status"]), "message": str(info.get("message") or ""),
            "overrides": [str(o) for o in overrides], **params, **run_metrics(frame, info),
-           "n_samples": len(frame), "t_end": t_end, "wall_time_s": float(wall_time_s),
+           "n_samples": len(frame), "t_end": t_end, "wall_time_s": _finite_or_none(wall_time_s),
            "log_path": log_path, "config": config_yaml,
-           "samples_path": str(samples.relative_to(root)) if len(frame) else None, "samples_columns": columns}
+           "samples_path": str(samples.relative_to(root)) if samples else None, "samples_columns": columns}
     return _write_record(record, row), row
 
 
@@ -318,11 +363,12 @@ def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, 
     """Record a run that produced no samples: a config that could not be composed (``cfg`` None,
     id from the overrides), or a composed run that failed, errored or timed out before writing."""
     rid = run_id(cfg) if cfg is not None else overrides_run_id(overrides)
-    record, samples = record_paths(root, cfg, rid)
-    samples.unlink(missing_ok=True)
+    record, _ = record_paths(root, cfg, rid)
+    for samples in _samples_of(root, cfg, rid):
+        samples.unlink(missing_ok=True)
     row = {"run": rid, "status": status, "message": message, "overrides": [str(o) for o in overrides],
-           **parameter_values(cfg), **run_metrics(pd.DataFrame(), {}), "n_samples": 0, "t_end": math.nan,
-           "wall_time_s": float(wall_time_s), "log_path": log_path, "config": config_yaml,
+           **parameter_values(cfg), **run_metrics(pd.DataFrame(), {}), "n_samples": 0, "t_end": None,
+           "wall_time_s": _finite_or_none(wall_time_s), "log_path": log_path, "config": config_yaml,
            "samples_path": None, "samples_columns": ""}
     return _write_record(record, row)
 
@@ -350,7 +396,7 @@ def record_state(root, cfg: Mapping[str, Any], *, retry_failed: bool = False) ->
     on a rerun, else None and why it (re)runs: no record, a corrupt record, samples missing or not
     matching the record, status error/timeout, or failed with ``retry_failed``."""
     rid = run_id(cfg)
-    record, samples = record_paths(root, cfg, rid)
+    record, _ = record_paths(root, cfg, rid)
     if not record.exists():
         return None, "no record"
     try:
@@ -364,7 +410,7 @@ def record_state(root, cfg: Mapping[str, Any], *, retry_failed: bool = False) ->
         return None, "failed, retry_failed"
     if rec["n_samples"]:
         try:
-            meta = pq.read_metadata(samples)
+            meta = pq.read_metadata(Path(root) / rec["samples_path"])
             names = ",".join(meta.schema.to_arrow_schema().names)
         except Exception as exc:  # noqa: BLE001
             return None, f"samples unreadable ({type(exc).__name__})"
