@@ -83,6 +83,9 @@ def test_across_kinds_every_column_is_read(mixed):
     assert set(got.columns) - HIVE == every and len(got) == len(df)
     ds = results_dataset(mixed)
     assert set(ds.schema.names) - HIVE == every and ds.count_rows() == len(df)
+    import polars as pl   # the README's Polars form across kinds
+    lf = pl.concat([pl.scan_parquet(f"{d}/**/*.parquet") for d in sample_kinds(mixed).values()], how="diagonal")
+    assert set(lf.collect_schema().names()) - HIVE == every and lf.select(pl.len()).collect().item() == len(df)
     uy = ds.to_table(filter=pads.field("scenario") == "uy_capture_3axis").to_pandas()
     assert uy.lc_x.notna().all() and uy.target_x.isna().all()   # its own columns kept, pm_capture's null
 
