@@ -22,6 +22,7 @@ compiled in parallel at ``-O1``, which keeps gcc's time and memory bounded as th
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import json
 import logging
@@ -291,9 +292,37 @@ def _units(functions: dict) -> list[list[str]]:
 
 # ---------------------------------------------------------------------- build / load
 
-def _library_paths(prefix: str, key: str) -> Path:
+def _library_paths(prefix: str, key: str, root: Path | None = None) -> Path:
     digest = hashlib.sha256((key + code_fingerprint() + prefix).encode()).hexdigest()[:20]
-    return cache_dir() / f"{prefix}_{digest}.so"
+    return (root or cache_dir()) / f"{prefix}_{digest}.so"
+
+
+def fallback_cache_dir() -> Path:
+    """Where builds go when :func:`cache_dir` cannot be written (a read-only shared cache):
+    a per-user folder of the system's temporary directory."""
+    return Path(tempfile.gettempdir()) / f"freeflyer-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+
+
+def writable_cache_dir() -> Path:
+    """:func:`cache_dir` when it can be created and written, else :func:`fallback_cache_dir`
+    (with a one-line warning): an artifact that needs a rebuild never fails on the cache's mode."""
+    root = cache_dir()
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        if os.access(root, os.W_OK | os.X_OK):
+            return root
+        problem = "is not writable"
+    except OSError as exc:
+        problem = f"cannot be created ({exc.strerror or exc})"
+    fallback = fallback_cache_dir()
+    _warn_once(f"model cache {root} {problem}; building in {fallback} instead")
+    return fallback
+
+
+@functools.lru_cache(maxsize=16)
+def _warn_once(line: str) -> None:
+    """One warning line per process (the model library and the call extension share the cause)."""
+    _LOG.warning("%s", line)
 
 
 def _function_meta(functions: dict) -> dict:
@@ -309,18 +338,23 @@ def load_library(prefix: str, key: str) -> dict | None:
     No symbolic graph is built: shapes come from the metadata file beside the library,
     which is verified against its recorded size and SHA-256 before it is loaded.
     """
-    lib_path = _library_paths(prefix, key)
-    meta = verified(lib_path, "model library")
-    if meta is None:
-        return None
-    try:
-        lib = ctypes.CDLL(str(lib_path))
-        return _wrap(lib, meta["functions"])
-    except (OSError, AttributeError, KeyError, TypeError) as exc:
-        _LOG.warning("cached model library %s could not be loaded (%s); rebuilding it", lib_path, exc)
-        for p in (lib_path, lib_path.with_name(lib_path.name + ".json")):
-            p.unlink(missing_ok=True)
-        return None
+    for root in (cache_dir(), fallback_cache_dir()):   # the fallback: built there when the cache was read-only
+        lib_path = _library_paths(prefix, key, root)
+        meta = verified(lib_path, "model library")
+        if meta is None:
+            continue
+        _fast_call()   # the call extension first: its failure is its own, never the library's (issue 19)
+        try:
+            lib = ctypes.CDLL(str(lib_path))
+            return _wrap(lib, meta["functions"])
+        except (OSError, AttributeError, KeyError, TypeError) as exc:
+            _LOG.warning("cached model library %s could not be loaded (%s); rebuilding it", lib_path, exc)
+            for p in (lib_path, lib_path.with_name(lib_path.name + ".json")):
+                try:
+                    p.unlink(missing_ok=True)
+                except OSError:   # a read-only cache: the rebuild goes to the fallback
+                    pass
+    return None
 
 
 def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | None = None) -> dict:
@@ -329,7 +363,7 @@ def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | 
     Raises CompilerError when there is no working C compiler.
     """
     compiler = compiler or find_compiler()
-    lib_path = _library_paths(prefix, key)
+    lib_path = _library_paths(prefix, key, writable_cache_dir())
     t0 = time.perf_counter()
     units = _units(functions)
     with build_dir(lib_path.parent) as tmp:
@@ -574,6 +608,8 @@ def _load_fast_call():
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     path = cache_dir() / f"_ff_call_{tag}{suffix}"
     if verified(path, "call extension") is None:
+        path = writable_cache_dir() / path.name
+    if verified(path, "call extension") is None:
         try:
             cc = find_compiler()
         except CompilerError:
@@ -596,5 +632,10 @@ _FAST_CALL = []  # filled once per process by _fast_call(); a cache, not state t
 
 def _fast_call():
     if not _FAST_CALL:
-        _FAST_CALL.append(_load_fast_call())
+        try:
+            _FAST_CALL.append(_load_fast_call())
+        except Exception as exc:  # noqa: BLE001 -- an optional speed-up: calls go through ctypes instead
+            _LOG.warning("call extension unavailable (%s: %s); calling the model through ctypes",
+                         type(exc).__name__, str(exc).splitlines()[0] if str(exc) else "")
+            _FAST_CALL.append(None)
     return _FAST_CALL[0]
