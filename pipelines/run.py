@@ -35,9 +35,12 @@ class ObjectiveError(RuntimeError):
 
 
 def _log_path() -> str | None:
-    """The Submitit log of the job running this process (None outside Submitit)."""
+    """This run's own log when a packed Submitit element runs it (its stdout and stderr), else
+    the Submitit log of the job running this process (None outside Submitit)."""
     if not os.environ.get("SUBMITIT_EXECUTOR"):
         return None
+    if os.environ.get("FREEFLYER_RUN_LOG"):
+        return os.environ["FREEFLYER_RUN_LOG"]
     try:
         import submitit
 
@@ -46,8 +49,34 @@ def _log_path() -> str | None:
         return None
 
 
+def _element_log() -> str | None:
+    """The stderr file of the Submitit array element running this process (None outside)."""
+    return os.environ.get("FREEFLYER_ELEMENT_LOG") if os.environ.get("SUBMITIT_EXECUTOR") else None
+
+
+def _time_limit(exc: BaseException) -> bool:
+    """Submitit's signal that the time limit is reached (``UncompletedJobError``): not a run's error."""
+    return type(exc).__name__ in ("UncompletedJobError", "TimeLimitReached")
+
+
+_SUMMARIES: dict = {}   # results folder -> this process's RecordSummary: a write buffer, not results state
+
+
+def summary_for(root: Path, summaries: dict = _SUMMARIES) -> records.RecordSummary:
+    """This process's :class:`~freeflyer.results.records.RecordSummary` of results folder ``root``
+    (the copies of its records that let a reader build the run table without opening each one);
+    written every 50 records and when the process exits normally."""
+    key = str(Path(root).resolve())
+    if key not in summaries:
+        import atexit
+
+        summaries[key] = records.RecordSummary(root, every=50)
+        atexit.register(summaries[key].flush)
+    return summaries[key]
+
+
 def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None,
-            plain: dict | None = None) -> dict:
+            plain: dict | None = None, summary: records.RecordSummary | None = None) -> dict:
     """Run one maneuver and record it under ``root``; returns the run's info (status, message,
     record path, run-table row). A ValueError (bad settings) propagates; the caller decides how
     to record it. ``plain``: ``cfg`` resolved, when the caller has it."""
@@ -62,17 +91,20 @@ def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None =
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
     frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
     record, row = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
-                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
+                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg),
+                                    summary=summary, element_log=_element_log())
     return {**info, "record": record, "row": row}
 
 
 def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str, *, overrides=(),
-                   log_path: str | None = None, t0: float | None = None) -> dict:
+                   log_path: str | None = None, t0: float | None = None,
+                   summary: records.RecordSummary | None = None) -> dict:
     """A run that could not run (status failed) or crashed (status error): a record, no samples."""
     plain = None if cfg is None else OmegaConf.to_container(cfg, resolve=True)
     record = records.write_failure(root, overrides, status, message, plain, log_path=log_path,
                                    config_yaml="" if cfg is None else OmegaConf.to_yaml(cfg),
-                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0)
+                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0,
+                                   summary=summary, element_log=_element_log())
     return {"status": status, "message": message, "record": record}
 
 
@@ -85,29 +117,33 @@ def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: st
     caller prints its one line and exits 2)."""
     root = Path(root)
     t0 = time.perf_counter()
+    summary = summary_for(root) if sweeping else None
     try:
         plain = OmegaConf.to_container(cfg, resolve=True)
     except Exception as exc:  # noqa: BLE001 -- e.g. an interpolation that does not resolve: a bad config
         message = f"config: {type(exc).__name__}: {exc}".splitlines()[0]
         if not sweeping:
             raise ValueError(message) from None
-        return record_failure(None, root, "failed", message, overrides=overrides, log_path=log_path, t0=t0)
+        return record_failure(None, root, "failed", message, overrides=overrides, log_path=log_path, t0=t0,
+                              summary=summary)
     if sweeping:
         status, _ = records.record_state(root, plain, retry_failed=bool(cfg.get("retry_failed", False)))
         if status is not None:
             rec_path, _ = records.record_paths(root, plain, records.run_id(plain))
             return {"status": status, "message": "complete", "record": rec_path, "skipped": True}
     try:
-        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0, plain=plain)
+        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0, plain=plain, summary=summary)
     except ValueError:
         if not sweeping:  # a single run refused: its one line and exit status say it, nothing is written
             raise
         return record_failure(cfg, root, "failed", str(sys.exc_info()[1]), overrides=overrides, log_path=log_path,
-                              t0=t0)
+                              t0=t0, summary=summary)
     except Exception as exc:  # noqa: BLE001 -- a crash is recorded (retried next time), the sweep goes on
+        if _time_limit(exc):   # the run is left without a record: the sweeper records it timeout
+            raise
         traceback.print_exc()
         return record_failure(cfg, root, "error", f"{type(exc).__name__}: {exc}", overrides=overrides,
-                              log_path=log_path, t0=t0)
+                              log_path=log_path, t0=t0, summary=summary)
 
 
 def objective(info: dict, metric: str) -> float:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -43,6 +44,7 @@ class JobPlan:
     state: str = "pending"
     status: Optional[str] = None
     message: str = ""
+    before: Optional[tuple] = None   # (mtime_ns, inode) of the record when planned: not rewritten since?
 
 
 def _one_line(exc: BaseException) -> str:
@@ -174,8 +176,17 @@ def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], 
                 plan.state, plan.status = "complete", status
             else:
                 plan.message = why
+                plan.before = _stat_key(plan.record)
         plans.append(plan)
     return plans
+
+
+def _stat_key(path: Path) -> tuple | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_mtime_ns, st.st_ino
 
 
 def _recorded_as(record: Path, status: str, message: str) -> bool:
@@ -227,7 +238,11 @@ def finish(plans: Sequence[JobPlan], root: Path, outcomes: dict[int, tuple]) -> 
     """After the launcher: record launched runs that left no record (``outcomes``: plan index ->
     (exception or None, log path)), then :func:`summarize`."""
     recorded = _recorded(root)
-    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and p.run not in recorded]
+    # a launched run left no record, or only the one it had before this sweep (an error of an
+    # earlier sweep, its element killed again at the time limit before reaching it): the newer
+    # outcome replaces the older record
+    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and
+               (p.run not in recorded or (p.before is not None and _stat_key(p.record) == p.before))]
     for i, plan in missing:
         _record_unfinished(root, plan, *outcomes[i])
     return summarize(plans, root, _recorded(root) if missing else recorded)
@@ -289,8 +304,8 @@ class SweepProgress(Callback):
     def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
         from hydra.types import RunMode
 
-        if config.hydra.mode != RunMode.MULTIRUN:
-            return
+        if config.hydra.mode != RunMode.MULTIRUN or os.environ.get("SUBMITIT_EXECUTOR"):
+            return   # inside a Submitit element: the submitting terminal shows the sweep's progress
         line = progress_line(Path(config.hydra.sweep.dir))
         if line:
             print(line, file=sys.stderr, flush=True)

@@ -198,6 +198,12 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
     fresh = sorted(p for p in listing if p not in seen)
     parts = [cached.take(pa.array(keep, pa.int64()))] if keep else []
     if fresh:
+        summarized = _from_summaries(root, listing, set(fresh))
+        if summarized is not None and summarized.num_rows:
+            parts.append(summarized)
+            done = set(summarized.column("_path").to_pylist())
+            fresh = [p for p in fresh if p not in done]
+    if fresh:
         table = _read_records(root, [root / records.RUNS_DIR / p for p in fresh], on_error, problems)
         names = table.column("_path").to_pylist()
         table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
@@ -206,7 +212,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         parts.append(table.select(_cache_schema().names))
     full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
     full = full.sort_by("_path")
-    if fresh or (cached is not None and len(keep) != cached.num_rows) or (cached is None and full.num_rows):
+    if len(parts) > 1 or fresh or (cached is not None and len(keep) != cached.num_rows) or (cached is None and full.num_rows):
         try:
             write_table_atomic(cache_path, full)
         except OSError:
@@ -215,10 +221,40 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
 
 
 def _cache_schema() -> pa.Schema:
-    schema = records.run_schema()
-    for name, t in (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64())):
-        schema = schema.append(pa.field(name, t))
-    return schema
+    return records.summary_schema()
+
+
+def _from_summaries(root: Path, listing: dict, wanted: set) -> pa.Table | None:
+    """Rows of the summaries (:class:`freeflyer.results.records.RecordSummary`) for the records
+    in ``wanted`` whose path, mtime, size and inode are still those the summary copied; one row
+    per record (the newest summary's, when several copy the same file). None without summaries."""
+    files = sorted((root / records.SUMMARY_DIR).glob("*.parquet"))
+    if not files:
+        return None
+    from concurrent.futures import ThreadPoolExecutor
+
+    schema = _cache_schema()
+
+    def read(path):
+        try:
+            table = pq.read_table(path)
+            return table.select(schema.names).cast(schema) if table.schema.remove_metadata() != schema else table
+        except Exception:  # noqa: BLE001 -- a damaged or foreign summary: the records are read instead
+            return None
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        tables = [t for t in pool.map(read, files) if t is not None]
+    if not tables:
+        return None
+    table = pa.concat_tables(tables)
+    keys = zip(table.column("_path").to_pylist(), table.column("_mtime_ns").to_pylist(),
+               table.column("_size").to_pylist(), table.column("_ino").to_pylist())
+    take, taken = [], set()
+    for i, (path, *stat) in enumerate(keys):
+        if path in wanted and path not in taken and listing.get(path) == tuple(stat):
+            take.append(i)
+            taken.add(path)
+    return table.take(pa.array(take, pa.int64()))
 
 
 def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:

@@ -38,7 +38,7 @@ from freeflyer.results.writer import provenance, write_table_atomic
 
 __all__ = ["STATUSES", "KEPT", "RETRIED", "RUNS_DIR", "SAMPLES_DIR", "HIDDEN_DIR", "run_id", "canonical_config",
            "parameter_fields", "parameter_values", "run_metrics", "run_schema", "record_paths", "samples_file",
-           "samples_kind", "SAMPLES_KIND_KEY", "write_run",
+           "samples_kind", "SAMPLES_KIND_KEY", "RecordSummary", "SUMMARY_DIR", "summary_schema", "write_run",
            "write_failure", "record_state", "read_record", "overrides_run_id", "NOT_PARAMETERS"]
 
 RUNS_DIR, SAMPLES_DIR, HIDDEN_DIR = "runs", "samples", ".hydra"
@@ -252,7 +252,8 @@ _RECORD_TAIL = [("n_samples", pa.int64(), "rows in the samples file (0: no sampl
                 ("git_commit", pa.string(), "of the code that ran"),
                 ("package_versions", pa.string(), "JSON"),
                 ("host", pa.string(), "machine"),
-                ("log_path", pa.string(), "Submitit log of the job that ran it (null outside Submitit)"),
+                ("log_path", pa.string(), "this run's stdout+stderr file (Submitit; null outside Submitit)"),
+                ("element_log", pa.string(), "stderr of the Submitit array element that ran it (null outside)"),
                 ("samples_path", pa.string(), "samples file, relative to the results root"),
                 ("samples_columns", pa.string(), "comma-separated sample columns (integrity check)"),
                 ("config", pa.string(), "resolved config, YAML")]
@@ -333,7 +334,8 @@ def _samples_table(rid: str, params: dict, frame: pd.DataFrame) -> pa.Table:
 
 def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[str, Any], *,
               overrides=(), wall_time_s: float = math.nan, log_path: str | None = None,
-              config_yaml: str = "") -> tuple[Path, dict]:
+              config_yaml: str = "", summary: "RecordSummary | None" = None,
+              element_log: str | None = None) -> tuple[Path, dict]:
     """Write run ``cfg``'s samples (when it has any), then its run record; returns the record's
     path and its row."""
     rid = run_id(cfg)
@@ -353,13 +355,14 @@ def write_run(root, cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[s
     row = {"run": rid, "status": str(info["status"]), "message": str(info.get("message") or ""),
            "overrides": [str(o) for o in overrides], **params, **run_metrics(frame, info),
            "n_samples": len(frame), "t_end": t_end, "wall_time_s": _finite_or_none(wall_time_s),
-           "log_path": log_path, "config": config_yaml,
+           "log_path": log_path, "element_log": element_log, "config": config_yaml,
            "samples_path": str(samples.relative_to(root)) if samples else None, "samples_columns": columns}
-    return _write_record(record, row), row
+    return _write_record(record, row, summary), row
 
 
 def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, Any] | None = None, *,
-                  log_path: str | None = None, config_yaml: str = "", wall_time_s: float = math.nan) -> Path:
+                  log_path: str | None = None, config_yaml: str = "", wall_time_s: float = math.nan,
+                  summary: "RecordSummary | None" = None, element_log: str | None = None) -> Path:
     """Record a run that produced no samples: a config that could not be composed (``cfg`` None,
     id from the overrides), or a composed run that failed, errored or timed out before writing."""
     rid = run_id(cfg) if cfg is not None else overrides_run_id(overrides)
@@ -368,19 +371,83 @@ def write_failure(root, overrides, status: str, message: str, cfg: Mapping[str, 
         samples.unlink(missing_ok=True)
     row = {"run": rid, "status": status, "message": message, "overrides": [str(o) for o in overrides],
            **parameter_values(cfg), **run_metrics(pd.DataFrame(), {}), "n_samples": 0, "t_end": None,
-           "wall_time_s": _finite_or_none(wall_time_s), "log_path": log_path, "config": config_yaml,
-           "samples_path": None, "samples_columns": ""}
-    return _write_record(record, row)
+           "wall_time_s": _finite_or_none(wall_time_s), "log_path": log_path, "element_log": element_log,
+           "config": config_yaml, "samples_path": None, "samples_columns": ""}
+    return _write_record(record, row, summary)
 
 
-def _write_record(path: Path, row: dict) -> Path:
+def _write_record(path: Path, row: dict, summary: "RecordSummary | None" = None) -> Path:
     prov = provenance()
     row = {**row, "finished_at": _dt.datetime.now(_dt.timezone.utc), "git_commit": prov["git_commit"],
            "package_versions": prov["package_versions"], "host": socket.gethostname()}
     schema = run_schema()
     table = pa.Table.from_pylist([{f.name: row.get(f.name) for f in schema}], schema=schema)
     write_table_atomic(path, table, write_statistics=False)   # min/max of one row: half the file, no use
+    if summary is not None:
+        summary.add(path, table)
     return path
+
+
+# ------------------------------------------------------------------------------ summaries (compaction)
+SUMMARY_DIR = Path(HIDDEN_DIR, "summaries")   # <root>/.hydra/summaries/<host>-<pid>-<n>.parquet
+SUMMARY_KEYS = (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64()))
+
+
+def summary_schema() -> pa.Schema:
+    """A summary's columns: the run record's, then the record file it copies (path relative to
+    ``<root>/runs``, mtime, size, inode as written)."""
+    schema = run_schema()
+    for name, t in SUMMARY_KEYS:
+        schema = schema.append(pa.field(name, t))
+    return schema
+
+
+class RecordSummary:
+    """The records one process wrote, copied into one summary file per ``every`` records (or
+    after ``interval_s``): ``<root>/.hydra/summaries/<host>-<pid>-<n>.parquet``.
+
+    A summary is a cache, never the truth: a reader uses a summary row only while the record it
+    copies has the path, mtime, size and inode the summary says (a record rewritten since, by a
+    rerun or another sweep, is read itself). Reading 10 000 one-row records costs ~1-5 ms each;
+    ~100 summaries of 100 rows cost ~10 ms each (issue 19)."""
+
+    def __init__(self, root, every: int = 100, interval_s: float = 10.0):
+        self.root = Path(root)
+        self.every, self.interval_s = int(every), float(interval_s)
+        self.pending: list[pa.Table] = []
+        self.first_at = 0.0
+        self.count = 0
+
+    def add(self, record: Path, table: pa.Table) -> None:
+        import time
+
+        st = Path(record).stat()
+        try:
+            rel = str(Path(record).relative_to(self.root / RUNS_DIR))
+        except ValueError:   # a record of another results folder: not this summary's
+            return
+        for (name, t), value in zip(SUMMARY_KEYS, (rel, st.st_mtime_ns, st.st_size, st.st_ino)):
+            table = table.append_column(pa.field(name, t), pa.array([value], t))
+        if not self.pending:
+            self.first_at = time.monotonic()
+        self.pending.append(table)
+        if len(self.pending) >= self.every or time.monotonic() - self.first_at >= self.interval_s:
+            self.flush()
+
+    def flush(self) -> Path | None:
+        """Write the pending rows (if any) to a new summary file; a folder that cannot be written
+        goes without (readers then read the records themselves)."""
+        import os
+
+        if not self.pending:
+            return None
+        table, self.pending = pa.concat_tables(self.pending), []
+        self.count += 1
+        path = self.root / SUMMARY_DIR / f"{_part(socket.gethostname())}-{os.getpid()}-{self.count}.parquet"
+        try:
+            return write_table_atomic(path, table, write_statistics=False)
+        except OSError:
+            return None
 
 
 def read_record(path) -> dict:

@@ -1,0 +1,79 @@
+"""Time limits through the packed Submitit launcher (issue 19; issue 22's "every run of a packed
+element that times out is recorded timeout"): Submitit's local executor sends its real USR2
+checkpoint signal before the limit, requeues the element once, and at the last signal the run in
+progress is left without a record and recorded ``timeout`` by the sweeper with the rest of the
+chunk -- replacing an older ``error`` record, never kept as complete."""
+import json
+import os
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from freeflyer.results import records
+from freeflyer.results.dataset import load_run_table
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "tests"))
+from run_config import compose_run  # noqa: E402
+
+
+@pytest.mark.skipif(os.environ.get("FREEFLYER_SKIP_SUBMITIT") == "1", reason="explicitly disabled")
+def test_time_limit_of_a_packed_element_records_timeout(tmp_path):
+    # one element of 3 runs: a short one, one far longer than the limit, a short one whose record
+    # says `error` (an earlier element crashed on it): the limit must end it `timeout`, not keep `error`
+    base = ["scenario=pm_capture", "controller=mb1"]
+    stale_cfg = compose_run(base + ["sim.t_final=0.4"])
+    stale = records.write_failure(tmp_path, base + ["sim.t_final=0.4"], "error", "earlier element crashed", stale_cfg)
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hydra/launcher=submitit_local_small", *base,
+           "sim.t_final=0.3,5000,0.4", "hydra.launcher.runs_per_job=3", "hydra.launcher.timeout_min=0.12",
+           "hydra.launcher.max_num_timeout=1", f"hydra.sweep.dir={tmp_path}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=180)
+    assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-3000:]
+    assert "submitted 3 runs as 1 array elements (3 runs each)" in proc.stderr
+    (line,) = [ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: ")]
+    table = load_run_table(tmp_path).set_index("sim_t_final")
+    assert table.loc[5000.0, "status"] == "timeout" and "time limit" in table.loc[5000.0, "message"]
+    assert table.loc[0.4, "status"] == "timeout"          # the newer outcome replaced the stale error
+    assert stale.exists() and records.read_record(stale)["status"] == "timeout"
+    # every run of the element that did not finish is timeout, none error (an ok run stays ok)
+    assert set(table.status) <= {"ok", "timeout"} and "0 error" in line
+    assert f"{(table.status == 'timeout').sum()} timeout" in line
+    # the requeue happened (one requeue allowed), and the element's logs name its runs
+    submitit_logs = "".join(p.read_text(errors="replace") for p in tmp_path.glob(".submitit/*/*_log.*"))
+    assert "Requeued job" in submitit_logs or "Requeued" in submitit_logs
+    assert "[freeflyer] run 1/3" in submitit_logs and "Job not requeued because: timed-out too many times" in submitit_logs
+    for row in table.itertuples():
+        if row.status == "ok":      # its own log, naming it; the element's .err linked beside it
+            assert Path(row.log_path).exists() and "sim.t_final=0.3" in Path(row.log_path).read_text()
+            assert row.element_log.endswith("_log.err") and Path(row.element_log).exists()
+        else:
+            assert row.log_path.endswith("_log.err")    # where the element's traceback is
+    assert not (tmp_path / ".submitit" / "array.json").exists()    # the launcher's claim is released
+
+
+def test_signal_delay_follows_the_time_limit():
+    from hydra_plugins.freeflyer_sweeper.launcher import derived_signal_delay_s
+
+    for minutes in (0.1, 1, 5, 20, 600):
+        delay = derived_signal_delay_s(minutes)
+        assert 2 <= delay <= 120 and delay <= max(2, 0.1 * 60 * minutes) + 0.5
+    assert derived_signal_delay_s(1) < 60 * 0.5       # a 1-minute limit leaves most of the minute to work
+
+
+def test_second_launcher_for_the_same_folder_is_refused_in_one_line(tmp_path, capsys):
+    from hydra_plugins.freeflyer_sweeper.launcher import MARKER, PackedLocalLauncher
+
+    marker = tmp_path / ".submitit" / MARKER
+    marker.parent.mkdir(parents=True)
+    marker.write_text(json.dumps({"job_id": "4242", "pid": os.getpid(), "host": socket.gethostname()}))
+    launcher = PackedLocalLauncher(submitit_folder=str(tmp_path / ".submitit" / "%j"))
+    with pytest.raises(SystemExit) as exc:
+        launcher._claim(tmp_path)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err and "4242" in err
+    marker.write_text(json.dumps({"job_id": "4242", "pid": 2 ** 22 + 7, "host": socket.gethostname()}))
+    assert launcher._claim(tmp_path) == marker     # that launcher is gone: the folder is free
