@@ -144,8 +144,17 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
         params = dict(self.params)
         if params.get("signal_delay_s") is None:   # derived from the time limit (issue 19)
             params["signal_delay_s"] = derived_signal_delay_s(params.get("timeout_min", 60))
+        # a time-limit signal that arrives while the element is still starting (before Submitit's
+        # handler exists) would kill it like any error: ignored until the handler replaces it
+        params["setup"] = ["trap '' USR2", *(params.get("setup") or [])]
         if params.get("name") in (None, "", "run", "${hydra.job.name}"):
             params["name"] = name                   # the job is named after the sweep
+        if self._EXECUTOR == "local":   # Submitit's own local executor: it takes the delay and a fractional limit
+            executor = submitit.LocalExecutor(folder=params["submitit_folder"],
+                                              max_num_timeout=int(params.get("max_num_timeout", 0)))
+            valid = {"timeout_min", "gpus_per_node", "tasks_per_node", "signal_delay_s", "visible_gpus", "setup"}
+            executor.update_parameters(**{k: v for k, v in params.items() if k in valid and v is not None})
+            return executor
         init_params = {"folder": params["submitit_folder"]}
         if "max_num_timeout" in params:
             init_params[f"{self._EXECUTOR}_max_num_timeout"] = params["max_num_timeout"]
@@ -371,6 +380,7 @@ class PackedLocalConf(LocalQueueConf):
     runs_per_job: int = 1
     progress_interval: float = 10.0
     timeout_min: float = 60          # float: the tests' time limits are seconds
+    max_num_timeout: int = 0         # requeues of an element that reaches the time limit
     signal_delay_s: Optional[int] = None
     name: str = "run"
 
