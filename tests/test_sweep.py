@@ -278,11 +278,15 @@ def test_submitit_local_packs_runs(tmp_path):
     """The cluster path (hydra/launcher=slurm) through submitit's local executor, 2 runs an element."""
     proc = _sweep(tmp_path, "scenario=pm_capture", "controller=mb1,tj,mb2", "sim.t_final=0.5",
                   launcher="submitit_local_small")
-    assert "submitted 3 runs as 2 array elements (2 runs each)" in proc.stderr
+    assert "submitted 3 runs as 2 array elements (2 runs each, the last 1), array " in proc.stderr
     assert "3/3 runs" in proc.stderr and "3 ok" in _summary(proc)
     table = load_run_table(tmp_path)
-    assert (table.status == "ok").all() and table.log_path.nunique() == 2
-    assert all(Path(p).exists() for p in table.log_path)
+    assert (table.status == "ok").all() and table.log_path.nunique() == 3 and table.element_log.nunique() == 2
+    assert all(Path(p).exists() for p in table.log_path) and all(Path(p).exists() for p in table.element_log)
+    for row in table.itertuples():   # each run's own log names it; no sweep-wide progress bars in elements
+        text = Path(row.log_path).read_text()
+        assert " ".join(row.overrides) in text.splitlines()[0]
+    assert not any("runs, " in Path(p).read_text() for p in table.element_log)
 
 
 def test_optuna_study_of_five_trials(tmp_path):
