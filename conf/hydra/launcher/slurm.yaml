@@ -6,6 +6,12 @@ defaults:
 runs_per_job: 20         # runs one after the other in one array element (~10 s of pm_capture)
 timeout_min: 20          # per element: 20 runs take ~15 s; the limit leaves room for a slow node
 max_num_timeout: 2       # requeues of an element that hits the limit (it resumes: recorded runs skip)
+signal_delay_s: null     # s before the limit Submitit signals (USR2); null: 10 % of timeout_min, 2-120 s
+name: run                # "run": the job is named freeflyer-<results folder name>
+account: null            # sbatch --account
+qos: null                # sbatch --qos
+additional_parameters: {}  # any other sbatch option, e.g. {constraint: cpu, exclusive: true}
+setup: null              # shell lines run before each element, e.g. ["module load python/3.11", "source venv/bin/activate"]
 cpus_per_task: 1         # runs are single-threaded
 mem_gb: 2
 tasks_per_node: 1
