@@ -9,8 +9,9 @@ defaults:
   - uncertainty: none
   - sim: default
   - scenario: pm_capture   # last: a scenario may select its robot and controller (uy_* -> uy_3dof, rmrc)
+  - sweeper: freeflyer   # conf/sweeper/freeflyer.yaml: hydra/sweeper=freeflyer (composes every job up front ...)
+  - optional hparams_search: null   # hparams_search=NAME: an Optuna study (conf/hparams_search)
   - override hydra/launcher: parallel     # joblib, one worker per core; hydra/launcher=slurm for clusters
-  - override hydra/sweeper: freeflyer     # composes every job up front: skips complete runs, records bad configs
   - override hydra/job_logging: stdout    # no per-run log files
   - _self_
 objective:

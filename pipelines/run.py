@@ -155,6 +155,8 @@ def objective(info: dict, metric: str) -> float:
         raise ObjectiveError(f"objective.metric: {metric!r} is not a run-table column (e.g. peak_ee_err, "
                              "final_ee_err, peak_thrust, thrust_impulse, peak_joint_torque)")
     value = rec[metric]
+    if value is None:   # NULL: the measure does not apply to this run
+        raise ObjectiveError(f"run {rec['run']}: {metric} is NULL (no such signal in this scenario)")
     try:
         value = float(value)
     except (TypeError, ValueError):

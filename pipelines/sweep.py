@@ -328,6 +328,9 @@ def register_sweeper() -> None:
     cs = ConfigStore.instance()
     for name in ("freeflyer", "parallel_validation"):
         cs.store(group="hydra/sweeper", name=name, node=FreeflyerSweeperConf, provider="freeflyer")
+    from hydra_plugins.freeflyer_sweeper import register_optuna
+
+    register_optuna()
     try:
         from hydra_plugins.freeflyer_sweeper.launcher import register_launchers
     except ImportError:   # hydra-submitit-launcher not installed: the joblib path still works

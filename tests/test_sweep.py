@@ -291,7 +291,7 @@ def test_submitit_local_packs_runs(tmp_path):
 
 def test_optuna_study_of_five_trials(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
-    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hydra/sweeper=optuna", "+hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=5",
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=5",
            "sim.t_final=1", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}"]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -303,6 +303,31 @@ def test_optuna_study_of_five_trials(tmp_path):
     ok = table[table.status == "ok"]
     assert best["best_value"] == pytest.approx(ok.peak_ee_err.min())     # the objective is the record's metric
     assert table.uncertainty_level.eq(0.1).all()
+    import optuna   # the study is kept in the results folder (SQLite): a rerun resumes it
+
+    assert len(optuna.load_study(study_name="pm_capture_tj", storage=f"sqlite:///{tmp_path}/optuna.db").trials) == 5
+
+
+def test_optuna_study_in_which_every_trial_fails_ends_in_one_line_and_resumes(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    import optuna
+    import yaml
+
+    # pm_capture has no counter momentum: every trial's objective is NULL, every trial fails
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=2",
+           "objective.metric=peak_counter_momentum", "sim.t_final=0.2", "hydra.launcher.n_jobs=2",
+           f"hydra.sweep.dir={tmp_path}"]
+    for attempt in (1, 2):
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)
+        assert proc.returncode == 1, proc.stderr[-3000:]
+        assert "No trials are completed yet" not in proc.stderr and "Record does not exist" not in proc.stderr
+        assert "peak_counter_momentum is NULL" in proc.stdout + proc.stderr     # each trial says why it failed
+        (line,) = [ln for ln in proc.stderr.splitlines() if ln.startswith("optuna: every trial")]
+        assert "pm_capture_tj" in line
+        result = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
+        assert result["best_value"] is None and result["n_complete"] == 0 and result["message"] == line
+        study = optuna.load_study(study_name="pm_capture_tj", storage=f"sqlite:///{tmp_path}/optuna.db")
+        assert len(study.trials) == 2 * attempt     # the second sweep continued the stored study
 
 
 def test_objective_of_a_run_that_did_not_end_ok_is_a_clear_failure(tmp_path):

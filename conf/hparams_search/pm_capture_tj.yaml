@@ -2,11 +2,12 @@
 # Optuna study of the TJ gains (P&M Eq. 28; §IV.2 gives them as heuristic) on pm_capture with the
 # paper's 10 % model error (Figs. 4-7's setting, our seed 0). Minimises the run's peak end-effector
 # error (run-table column peak_ee_err: max over the arms' tips and the antenna, m).
-#   python -m pipelines.run -m hydra/sweeper=optuna +hparams_search=pm_capture_tj hydra.sweep.dir=DIR [hydra.sweeper.n_trials=N]
-# (hydra/sweeper=optuna on the command line: conf/run.yaml's choice of the freeflyer sweeper takes
-# precedence over an override in this file)
+#   python -m pipelines.run -m hparams_search=pm_capture_tj hydra.sweep.dir=DIR [hydra.sweeper.n_trials=N]
+# (as in lightning-hydra-template: this file selects the sweeper). The study is kept in
+# DIR/optuna.db (SQLite): rerunning the command resumes it (n_trials more trials on its history).
 # Needs the optional extra: pip install -e ".[optuna]". README "Tuning gains" has what it found.
 defaults:
+  - override /hydra/sweeper: freeflyer_optuna   # Hydra's Optuna sweeper; an all-failed study ends in one line
   - override /scenario: pm_capture
   - override /controller: tj
   - override /uncertainty: ten_percent
@@ -26,7 +27,7 @@ hydra:
   sweeper:
     direction: minimize
     study_name: pm_capture_tj
-    storage: null
+    storage: sqlite:///${hydra.sweep.dir}/optuna.db   # the study resumes from here
     n_trials: 40
     n_jobs: 2            # trials launched at once (the joblib launcher runs them in parallel)
     max_failure_rate: 1.0  # a trial whose run does not end ok fails (says why); the study goes on

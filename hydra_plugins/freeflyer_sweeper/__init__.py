@@ -76,3 +76,57 @@ class FreeflyerSweeper(BasicSweeper):
 
 
 ParallelValidationSweeper = FreeflyerSweeper   # the name of earlier configs
+
+
+def register_optuna() -> None:
+    """``hydra/sweeper=freeflyer_optuna``: Hydra's Optuna sweeper that ends a study in which every
+    trial failed with one line and an ``optimization_results.yaml`` saying so (Hydra's raises
+    ``ValueError: No trials are completed yet``). Nothing when the Optuna plugin is not installed."""
+    from dataclasses import dataclass
+
+    from hydra.core.config_store import ConfigStore
+
+    try:
+        from hydra_plugins.hydra_optuna_sweeper.config import OptunaSweeperConf
+    except ImportError:
+        return
+
+    @dataclass
+    class FreeflyerOptunaConf(OptunaSweeperConf):
+        _target_: str = "hydra_plugins.freeflyer_sweeper.FreeflyerOptunaSweeper"
+
+    ConfigStore.instance().store(group="hydra/sweeper", name="freeflyer_optuna", node=FreeflyerOptunaConf,
+                                 provider="freeflyer")
+
+
+try:
+    from hydra_plugins.hydra_optuna_sweeper.optuna_sweeper import OptunaSweeper as _OptunaSweeper
+except ImportError:   # the optional extra is not installed
+    _OptunaSweeper = None
+
+if _OptunaSweeper is not None:
+    class FreeflyerOptunaSweeper(_OptunaSweeper):
+        """Hydra's Optuna sweeper; a study with no completed trial ends with one line on stderr,
+        ``<sweep dir>/optimization_results.yaml`` saying so, and exit status 1."""
+
+        def setup(self, *, hydra_context, task_function, config) -> None:
+            self._config = config
+            super().setup(hydra_context=hydra_context, task_function=task_function, config=config)
+
+        def sweep(self, arguments: List[str]) -> Any:
+            Path(str(self._config.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)   # the SQLite storage's folder
+            try:
+                return super().sweep(arguments)
+            except ValueError as exc:
+                # optuna's words for "no completed trial": in memory, and with an SQLite storage
+                if not any(text in str(exc) for text in ("No trials are completed yet", "Record does not exist")):
+                    raise
+            root = Path(str(self._config.hydra.sweep.dir))
+            n = int(self.sweeper.n_trials)
+            line = (f"optuna: every trial of study {self.sweeper.study_name!r} failed ({n} this sweep): no best "
+                    f"value; why each failed: the run table {root / 'runs'} (status, message)")
+            OmegaConf.save(OmegaConf.create({"name": "optuna", "best_params": None, "best_value": None,
+                                             "n_trials": n, "n_complete": 0, "message": line}),
+                           root / "optimization_results.yaml")
+            print(line, file=sys.stderr, flush=True)
+            sys.exit(1)
