@@ -133,3 +133,34 @@ def test_readme_queries_agree_with_load_results_on_mixed_kinds(mixed):
     np.testing.assert_allclose(out.median_peak_ee_err.to_numpy(), expected["median"].to_numpy(), rtol=1e-12)
     assert out.runs.tolist() == expected["count"].tolist()
     assert list(got.index) == list(out.index) == list(expected.index)
+
+
+def test_run_table_from_summaries_is_the_records_table_and_rereads_rewritten_records(tmp_path, monkeypatch):
+    """The summaries (compaction) give the same run table as the records themselves, and a record
+    rewritten since its summary (same name) is read from the record, not from the summary."""
+    from freeflyer.results import dataset
+
+    base = compose_run(["sim.t_final=0.3"])
+    cfgs = [{**base, "uncertainty": {**base["uncertainty"], "seed": k}} for k in range(25)]
+    summary = records.RecordSummary(tmp_path, every=10)
+    for k, cfg in enumerate(cfgs):
+        records.write_failure(tmp_path, [f"uncertainty.seed={k}"], "ok", "", cfg, summary=summary)
+    summary.flush()
+    assert len(list((tmp_path / records.SUMMARY_DIR).glob("*.parquet"))) == 3     # 10 + 10 + 5
+    # rewritten after its summary, under the same name
+    records.write_failure(tmp_path, ["uncertainty.seed=3"], "error", "rewritten", cfgs[3])
+    reads = []
+    real = dataset._read_one
+    monkeypatch.setattr(dataset, "_read_one", lambda name: reads.append(name) or real(name))
+    from_summaries = load_run_table(tmp_path)
+    assert len(reads) == 1 and reads[0].endswith(f"{records.run_id(cfgs[3])}.parquet")   # only the rewritten one
+    row = from_summaries.set_index("run").loc[records.run_id(cfgs[3])]
+    assert row.status == "error" and row.message == "rewritten"
+    # the same table as reading every record (no cache, no summaries)
+    import shutil
+
+    (tmp_path / ".hydra" / "run_table.parquet").unlink()
+    shutil.rmtree(tmp_path / records.SUMMARY_DIR)
+    direct = load_run_table(tmp_path)
+    pd.testing.assert_frame_equal(from_summaries.sort_values("run").reset_index(drop=True),
+                                  direct.sort_values("run").reset_index(drop=True))
