@@ -4,19 +4,19 @@ One table of variables (:func:`model_variables`) serves both FMI versions and th
 (``ff_model_config.h``, :func:`config_header`): value references are shared, and a variable's
 value reference is its position in the table (FMI 2 ``index`` = value reference + 1).
 
-Variables
----------
-``time``                              independent variable, s
-``u_<actuator>``                      inputs, N or N.m (thrusters in the spacecraft frame, joints)
-``q_<coordinate>``, ``v_<velocity>``  state outputs, the Parquet column names of the simulator
-``r0_x..z``, ``T0_11..33``            spacecraft CM position (inertial) and attitude T0 (spacecraft -> inertial)
-``r_<ee>_x..z``                       end-effector positions, inertial
-``P_x..z``, ``L_x..z``                linear momentum, angular momentum about the system CM, inertial
-``q0_*``, ``v0_*``                    initial state (fixed parameters; start = home configuration, at rest)
-``m_<body>``, ``I<ab>_<body>``        masses and inertias about each body's CM, body frame (fixed parameters);
-                                      entries the model does not depend on (e.g. Ixx of a planar robot)
-                                      are constants
-``rtol``, ``atol``, ``h_max``, ``max_steps``  the Dormand-Prince 5(4) integrator inside doStep (tunable)
+Variables::
+
+    time                                    independent variable, s
+    u_<actuator>                            inputs, N or N.m (thrusters in the spacecraft frame, joints)
+    q_<coordinate>, v_<velocity>            state outputs, the Parquet column names of the simulator
+    r0_x..z, T0_11..33                      spacecraft CM position (inertial) and attitude T0 (spacecraft -> inertial)
+    r_<ee>_x..z                             end-effector positions, inertial
+    P_x..z, L_x..z                          linear momentum, angular momentum about the system CM, inertial
+    q0_*, v0_*                              initial state (fixed parameters; start = home configuration, at rest)
+    m_<body>, I<ab>_<body>                  masses and inertias about each body's CM, body frame (fixed parameters);
+                                            entries the model does not depend on (e.g. Ixx of a planar robot)
+                                            are constants
+    rtol, atol, h_max, max_steps            the Dormand-Prince 5(4) integrator inside doStep (tunable)
 """
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ _UNITS = {
     "s": {"s": 1}, "m": {"m": 1}, "rad": {"rad": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2},
     "m/s": {"m": 1, "s": -1}, "rad/s": {"rad": 1, "s": -1}, "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2}, "N.s": {"kg": 1, "m": 1, "s": -1}, "N.m.s": {"kg": 1, "m": 2, "s": -1},
-    "1": {},
+    "1": {}, "1/s": {"s": -1}, "m/s2": {"m": 1, "s": -2}, "rad/s2": {"rad": 1, "s": -2},
 }
 
 LOG_CATEGORIES = (  # same order as ff_log_category_names in csrc/ff_fmu.c
@@ -58,6 +58,7 @@ _KINDS = {
     "fixed": ("parameter", "fixed", "exact", "FF_K_FIXED"),
     "tunable": ("parameter", "tunable", "exact", "FF_K_TUNABLE"),
     "constant": ("local", "constant", "exact", "FF_K_CONSTANT"),
+    "derivative": ("local", "continuous", "calculated", "FF_K_OUT_DERIV"),
 }
 _INERTIA_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz")
 
@@ -72,6 +73,8 @@ class Variable:
     start: float | int | None = None
     type: str = "Float64"  # Float64 | Int32
     min: float | int | None = None
+    max: float | int | None = None
+    derivative_of: int | None = None  # vr of the continuous state this is the time derivative of
 
     @property
     def causality(self) -> str:
@@ -88,6 +91,10 @@ class Variable:
     @property
     def is_output(self) -> bool:
         return self.causality == "output"
+
+    @property
+    def is_derivative(self) -> bool:
+        return self.derivative_of is not None
 
 
 @dataclass
@@ -184,13 +191,16 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
     variables: list[Variable] = []
     offsets: dict[str, int] = {}
 
-    def add(kind, name, description, unit=None, start=None, type_="Float64", minimum=None):
-        variables.append(Variable(name, len(variables), kind, description, unit, start, type_, minimum))
+    def add(kind, name, description, unit=None, start=None, type_="Float64", minimum=None, maximum=None):
+        variables.append(Variable(name, len(variables), kind, description, unit, start, type_, minimum, maximum))
 
     add("time", "time", "simulation time", "s")
     offsets["u"] = len(variables)
-    for n, (unit, desc) in zip(robot.actuator_names, u_info):
-        add("input", f"u_{n}", desc, unit, 0.0)
+    # The actuator limits (Table II for pm_planar_3arm) are the inputs' declared min/max; with
+    # saturate_inputs = 1 (default) doStep clips each input to them, as the closed loop does.
+    for n, (unit, desc), limit in zip(robot.actuator_names, u_info, robot.actuator_limits):
+        add("input", f"u_{n}", f"{desc}; |u| <= {float(limit):g}", unit, 0.0, minimum=-float(limit),
+            maximum=float(limit))
     offsets["q"] = len(variables)
     for n, (unit, desc) in zip(robot.coordinate_names, q_info):
         add("state", f"q_{n}", desc, unit)
@@ -214,6 +224,16 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
     offsets["L"] = len(variables)
     for a in "xyz":
         add("momentum", f"L_{a}", f"angular momentum about the system CM {a}, inertial (U&Y Eq. 3)", "N.m.s")
+    # Model Exchange: the continuous states are q_*, v_* (x = (q, v), quaternion as four entries);
+    # der_* their time derivatives x_dot = (E(q) v, v_dot), P&M Eq. (9)-(10).
+    offsets["xdot"] = len(variables)
+    rate_unit = {"m": "m/s", "rad": "rad/s", "1": "1/s", "m/s": "m/s2", "rad/s": "rad/s2"}
+    for i, (n, (unit, desc)) in enumerate(zip(robot.coordinate_names, q_info)):
+        variables.append(Variable(f"der(q_{n})", len(variables), "derivative", f"time derivative of q_{n}",
+                                  rate_unit[unit], derivative_of=offsets["q"] + i))
+    for i, (n, (unit, desc)) in enumerate(zip(robot.velocity_names, v_info)):
+        variables.append(Variable(f"der(v_{n})", len(variables), "derivative", f"time derivative of v_{n}",
+                                  rate_unit[unit], derivative_of=offsets["v"] + i))
     offsets["q0"] = len(variables)
     for n, (unit, desc), val in zip(robot.coordinate_names, q_info, home):
         add("fixed", f"q0_{n}", f"initial {desc}", unit, float(val))
@@ -230,9 +250,12 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
         for i, iname in enumerate(_INERTIA_NAMES):
             kind = "fixed" if used[k + 1 + i] else "constant"
             note = "" if kind == "fixed" else " (the model does not depend on it)"
-            moment = iname in ("Ixx", "Iyy", "Izz")  # the FMU accepts moments >= 0, products of any sign
+            # No min on any entry: products of inertia may be negative, and a moment must be > 0
+            # (FMI's min is inclusive, so min="0" would declare a refused value valid).  The
+            # tensor is checked whole at exitInitializationMode: positive definite, triangle
+            # inequality (spatial); Izz > 0 (planar, which depends on Izz alone).
             add(kind, f"{iname}_{body}", f"inertia {iname} of {body} about its CM, body frame{note}", "kg.m2",
-                float(params[k + 1 + i]), minimum=0.0 if moment else None)
+                float(params[k + 1 + i]))
     offsets["rtol"] = len(variables)
     add("tunable", "rtol", "relative tolerance of the Dormand-Prince 5(4) integrator inside doStep (> 0); "
         "an importer's experiment tolerance replaces it at exitInitializationMode", None, float(rtol))
@@ -243,6 +266,9 @@ def model_variables(robot, model_identifier: str, rtol: float = 1e-10, atol: flo
         "s", 0.0, minimum=0.0)
     offsets["max_steps"] = len(variables)
     add("tunable", "max_steps", "most internal integrator steps per doStep", None, 100000, "Int32", 1)
+    offsets["saturate_inputs"] = len(variables)
+    add("tunable", "saturate_inputs", "1: doStep clips each input to its declared min/max (the actuator limits), "
+        "as the closed loop does; 0: inputs are applied as given", None, 1, "Int32", 0, 1)
 
     layout = ModelLayout(robot.name, model_identifier, nq, nv, nu, nb, ne, -1 if robot.planar else 3,
                          variables, offsets)
@@ -353,18 +379,33 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
             "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "false",
             "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
-            "providesDirectionalDerivative": "false"})
+            "providesDirectionalDerivative": "true"})
         files = ET.SubElement(cs, "SourceFiles")
         for f in source_files:
             ET.SubElement(files, "File", name=f)
+        me = ET.Element("ModelExchange", {
+            "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
+            "completedIntegratorStepNotNeeded": "true", "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "false", "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"})
+        files = ET.SubElement(me, "SourceFiles")
+        for f in source_files:
+            ET.SubElement(files, "File", name=f)
+        root.insert(0, me)
     else:
         root = ET.Element("fmiModelDescription", {"fmiVersion": "3.0", **_model_attrs(lay, description, generation_tool),
                                                   "instantiationToken": token})
+        ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
+            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true",
+            "providesAdjointDerivatives": "true", "providesPerElementDependencies": "false",
+            "needsCompletedIntegratorStep": "false", "providesEvaluateDiscreteStates": "false"})
         ET.SubElement(root, "CoSimulation", {
             "modelIdentifier": lay.model_identifier, "needsExecutionTool": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
-            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
-            "providesAdjointDerivatives": "false", "providesPerElementDependencies": "false",
+            "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true",
+            "providesAdjointDerivatives": "true", "providesPerElementDependencies": "false",
             "canHandleVariableCommunicationStepSize": "true", "maxOutputDerivativeOrder": "0",
             "providesIntermediateUpdate": "false", "mightReturnEarlyFromDoStep": "false",
             "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false",
@@ -379,10 +420,14 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
         if v.initial and v.causality != "input":
             attrs["initial"] = v.initial
         value = {}
+        if v.derivative_of is not None:  # FMI 2: 1-based index of the state; FMI 3: its vr
+            value["derivative"] = str(v.derivative_of + 1 if version == 2 else v.derivative_of)
         if v.unit:
             value["unit"] = v.unit
         if v.min is not None:
             value["min"] = _fmt(v.min)
+        if v.max is not None:
+            value["max"] = _fmt(v.max)
         if v.start is not None:
             value["start"] = _fmt(v.start)
         if version == 2:
@@ -396,20 +441,32 @@ def model_description_xml(lay: ModelLayout, version: int, token: str, source_fil
     def ref(vr: int) -> str:  # FMI 2: 1-based index in ModelVariables (= vr + 1); FMI 3: the vr
         return str(vr + 1 if version == 2 else vr)
 
+    derivatives = [v for v in lay.variables if v.is_derivative]
+    # derivatives: no dependencies attribute (= may depend on every state and input)
     if version == 2:
         outs = ET.SubElement(ms, "Outputs")
         for v in outputs:  # no direct feedthrough: outputs are functions of the state only
             ET.SubElement(outs, "Unknown", index=ref(v.vr), dependencies="")
+        ders = ET.SubElement(ms, "Derivatives")
+        for v in derivatives:
+            ET.SubElement(ders, "Unknown", index=ref(v.vr))
         inits = ET.SubElement(ms, "InitialUnknowns")
-        for v in outputs:
-            ET.SubElement(inits, "Unknown", index=ref(v.vr),
-                          dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
+        for v in sorted(outputs + derivatives, key=lambda w: w.vr):
+            if v.is_derivative:
+                ET.SubElement(inits, "Unknown", index=ref(v.vr))
+            else:
+                ET.SubElement(inits, "Unknown", index=ref(v.vr),
+                              dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
     else:
         for v in outputs:
             ET.SubElement(ms, "Output", valueReference=ref(v.vr), dependencies="")
+        for v in derivatives:
+            ET.SubElement(ms, "ContinuousStateDerivative", valueReference=ref(v.vr))
         for v in outputs:
             ET.SubElement(ms, "InitialUnknown", valueReference=ref(v.vr),
                           dependencies=" ".join(ref(d) for d in lay.dependencies[v.vr]))
+        for v in derivatives:
+            ET.SubElement(ms, "InitialUnknown", valueReference=ref(v.vr))
     ET.indent(root, space="  ")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
@@ -438,8 +495,10 @@ def config_header(lay: ModelLayout, token: str) -> str:
     o = lay.offsets
     reals = [v for v in lay.variables if v.type == "Float64"]
     max_steps = lay.by_name()["max_steps"]
-    if [v.vr for v in reals] != list(range(len(reals))) or max_steps.vr != len(reals):
-        raise RuntimeError("Float64 variables must come first, numbered from 0, then max_steps")
+    saturate = lay.by_name()["saturate_inputs"]
+    if [v.vr for v in reals] != list(range(len(reals))) or max_steps.vr != len(reals) or saturate.vr != len(reals) + 1:
+        raise RuntimeError("Float64 variables must come first, numbered from 0, then max_steps, saturate_inputs")
+    inputs = [v for v in lay.variables if v.kind == "input"]
     lines = [
         f"/* Generated by fmu/builder.py for robot {lay.robot_name!r}: the FMU's variable layout. Do not edit. */",
         "#ifndef FF_MODEL_CONFIG_H", "#define FF_MODEL_CONFIG_H", "",
@@ -452,11 +511,16 @@ def config_header(lay: ModelLayout, token: str) -> str:
         f"#define FF_N_REAL {len(reals)}",
         f"#define FF_VR_U {o['u']}", f"#define FF_VR_Q {o['q']}", f"#define FF_VR_V {o['v']}",
         f"#define FF_VR_R0 {o['r0']}", f"#define FF_VR_T0 {o['T0']}", f"#define FF_VR_EE {o['ee']}",
-        f"#define FF_VR_PLIN {o['P']}", f"#define FF_VR_LANG {o['L']}",
+        f"#define FF_VR_PLIN {o['P']}", f"#define FF_VR_LANG {o['L']}", f"#define FF_VR_XDOT {o['xdot']}",
+        f"#define FF_NY {o['xdot'] - o['r0']}  /* pose, end-effector and momentum outputs, r0 .. L */",
         f"#define FF_VR_Q0 {o['q0']}", f"#define FF_VR_V0 {o['v0']}", f"#define FF_VR_P {o['p']}",
         f"#define FF_VR_RTOL {o['rtol']}", f"#define FF_VR_ATOL {o['atol']}", f"#define FF_VR_HMAX {o['h_max']}",
-        f"#define FF_VR_MAX_STEPS {max_steps.vr}", f"#define FF_MAX_STEPS_START {int(max_steps.start)}", "",
+        f"#define FF_VR_MAX_STEPS {max_steps.vr}", f"#define FF_MAX_STEPS_START {int(max_steps.start)}",
+        f"#define FF_VR_SATURATE {saturate.vr}", f"#define FF_SATURATE_START {int(saturate.start)}", "",
         "#ifdef FF_WITH_TABLES",
+        "static const double ff_u_limit[FF_NU] = { /* the inputs' declared max (min = -max) */",
+        *[f"  {_fmt(v.max)}, /* {v.name} */" for v in inputs],
+        "};",
         "static const double ff_start[FF_N_REAL] = {",
     ]
     lines += [f"  {_fmt(0.0 if v.start is None else v.start)}, /* {v.vr}: {v.name} */" for v in reals]
@@ -468,4 +532,5 @@ def config_header(lay: ModelLayout, token: str) -> str:
     # p must be contiguous and in the order of freeflyer.model.dynamics.mass_parameters
     assert o["rtol"] - o["p"] == PARAMS_PER_BODY * lay.n_body
     assert o["v"] - o["q"] == lay.nq and o["r0"] - o["v"] == lay.nv
+    assert o["xdot"] - o["r0"] == 12 + 3 * lay.n_ee + 6 and o["q0"] - o["xdot"] == lay.nq + lay.nv
     return "\n".join(lines)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import json
+import logging
 import os
 import sys
 import time
@@ -307,7 +308,8 @@ class SweepProgress(Callback):
         if config.hydra.mode != RunMode.MULTIRUN or os.environ.get("SUBMITIT_EXECUTOR"):
             return   # inside a Submitit element: the submitting terminal shows the sweep's progress
         line = progress_line(Path(config.hydra.sweep.dir))
-        if line:
+        # the job's logging config is active here: `freeflyer -q` (root at WARNING) drops the line
+        if line and logging.getLogger().isEnabledFor(logging.INFO):
             print(line, file=sys.stderr, flush=True)
 
 

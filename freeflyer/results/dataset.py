@@ -34,6 +34,7 @@ _RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
 _CACHE = Path(records.HIDDEN_DIR, "run_table.parquet")   # see _run_table
 _SAMPLES_GLOBS = (f"{records.SAMPLES_DIR}/{records.SAMPLES_KIND_KEY}=*/*/*/*/*.parquet",
                   f"{records.SAMPLES_DIR}/robot=*/*/*/*.parquet")    # the layout before the columns= level
+_KEY_COLUMNS = ("_mtime_ns", "_size", "_ino", "_ctime_ns")   # a cached row is kept while all four match (_listing)
 
 
 # integer parameters stay integers when some runs have none (a config that did not compose)
@@ -146,10 +147,13 @@ def _read_records(root: Path, paths: list[Path], on_error: str, problems: list[s
     return table.append_column("_path", pa.array([str(Path(n).relative_to(base)) for n in good], pa.string()))
 
 
-def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
-    """relative path -> (mtime_ns, size, inode) of every run record (fixed depth: three partition
-    folders). A rewritten record is a new file (atomic rename): its inode changes even where the
-    filesystem's mtime is coarse."""
+def _listing(root: Path) -> dict[str, tuple[int, int, int, int]]:
+    """relative path -> (mtime_ns, size, inode, ctime_ns) of every run record (fixed depth: three
+    partition folders). A record rewritten under its name is a new file (atomic rename: a new inode
+    even where the filesystem's mtime is coarse) or, written in place by another tool, keeps its
+    inode and may keep its size and mtime (``touch -d``, ``cp -p``): its ctime changes still, and
+    no tool can set it back. (A content hash would also catch a rewrite within one tick of a
+    coarse ctime, at the price of reading every record on every call.)"""
     out = {}
     base = root / records.RUNS_DIR
 
@@ -166,7 +170,7 @@ def _listing(root: Path) -> dict[str, tuple[int, int, int]]:
                     if e.name.endswith(".parquet") and not e.name.startswith((".", "_")):
                         st = e.stat()
                         out[f"{robot.name}/{scenario.name}/{controller.name}/{e.name}"] = (
-                            st.st_mtime_ns, st.st_size, st.st_ino)
+                            st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns)
     return out
 
 
@@ -175,7 +179,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
 
     Reading 10 000 one-row files costs ~1 ms each (72 column chunks per file), so the table is
     kept in ``<root>/.hydra/run_table.parquet``, where Parquet readers do not look: each call lists
-    the records (name, mtime, size, inode) and reads only those that are new or changed since the
+    the records (name, mtime, size, inode, ctime) and reads only those that are new or changed since the
     cache was written (a sweep's summary refreshes it). The cache is never trusted beyond that
     check; a results folder that cannot be written just goes without."""
     listing = _listing(root)
@@ -190,7 +194,8 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
     keep, seen = [], set()
     if cached is not None:
         for i, key in enumerate(zip(cached.column("_path").to_pylist(), cached.column("_mtime_ns").to_pylist(),
-                                    cached.column("_size").to_pylist(), cached.column("_ino").to_pylist())):
+                                    cached.column("_size").to_pylist(), cached.column("_ino").to_pylist(),
+                                    cached.column("_ctime_ns").to_pylist())):
             path = key[0]
             if listing.get(path) == key[1:]:
                 keep.append(i)
@@ -209,6 +214,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
         table = table.append_column("_size", pa.array([listing[p][1] for p in names], pa.int64()))
         table = table.append_column("_ino", pa.array([listing[p][2] for p in names], pa.int64()))
+        table = table.append_column("_ctime_ns", pa.array([listing[p][3] for p in names], pa.int64()))
         parts.append(table.select(_cache_schema().names))
     full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
     full = full.sort_by("_path")
@@ -217,7 +223,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
             write_table_atomic(cache_path, full)
         except OSError:
             pass
-    return full.drop_columns(["_path", "_mtime_ns", "_size", "_ino"])
+    return full.drop_columns(["_path", *_KEY_COLUMNS])
 
 
 def _cache_schema() -> pa.Schema:
@@ -226,8 +232,8 @@ def _cache_schema() -> pa.Schema:
 
 def _from_summaries(root: Path, listing: dict, wanted: set) -> pa.Table | None:
     """Rows of the summaries (:class:`freeflyer.results.records.RecordSummary`) for the records
-    in ``wanted`` whose path, mtime, size and inode are still those the summary copied; one row
-    per record (the newest summary's, when several copy the same file). None without summaries."""
+    in ``wanted`` whose path, mtime, size, inode and ctime are still those the summary copied; one row
+    per record (the first summary's, when several copy the same file). None without summaries."""
     files = sorted((root / records.SUMMARY_DIR).glob("*.parquet"))
     if not files:
         return None
@@ -247,8 +253,7 @@ def _from_summaries(root: Path, listing: dict, wanted: set) -> pa.Table | None:
     if not tables:
         return None
     table = pa.concat_tables(tables)
-    keys = zip(table.column("_path").to_pylist(), table.column("_mtime_ns").to_pylist(),
-               table.column("_size").to_pylist(), table.column("_ino").to_pylist())
+    keys = zip(table.column("_path").to_pylist(), *(table.column(c).to_pylist() for c in _KEY_COLUMNS))
     take, taken = [], set()
     for i, (path, *stat) in enumerate(keys):
         if path in wanted and path not in taken and listing.get(path) == tuple(stat):

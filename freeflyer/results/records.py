@@ -390,12 +390,13 @@ def _write_record(path: Path, row: dict, summary: "RecordSummary | None" = None)
 
 # ------------------------------------------------------------------------------ summaries (compaction)
 SUMMARY_DIR = Path(HIDDEN_DIR, "summaries")   # <root>/.hydra/summaries/<host>-<pid>-<n>.parquet
-SUMMARY_KEYS = (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64()))
+SUMMARY_KEYS = (("_path", pa.string()), ("_mtime_ns", pa.int64()), ("_size", pa.int64()), ("_ino", pa.int64()),
+                ("_ctime_ns", pa.int64()))
 
 
 def summary_schema() -> pa.Schema:
     """A summary's columns: the run record's, then the record file it copies (path relative to
-    ``<root>/runs``, mtime, size, inode as written)."""
+    ``<root>/runs``, mtime, size, inode, ctime as written): the run-table cache's columns."""
     schema = run_schema()
     for name, t in SUMMARY_KEYS:
         schema = schema.append(pa.field(name, t))
@@ -426,7 +427,7 @@ class RecordSummary:
             rel = str(Path(record).relative_to(self.root / RUNS_DIR))
         except ValueError:   # a record of another results folder: not this summary's
             return
-        for (name, t), value in zip(SUMMARY_KEYS, (rel, st.st_mtime_ns, st.st_size, st.st_ino)):
+        for (name, t), value in zip(SUMMARY_KEYS, (rel, st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns)):
             table = table.append_column(pa.field(name, t), pa.array([value], t))
         if not self.pending:
             self.first_at = time.monotonic()
