@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import json
 import logging
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -44,6 +45,7 @@ class JobPlan:
     state: str = "pending"
     status: Optional[str] = None
     message: str = ""
+    before: Optional[tuple] = None   # (mtime_ns, inode) of the record when planned: not rewritten since?
 
 
 def _one_line(exc: BaseException) -> str:
@@ -158,7 +160,9 @@ def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], 
         stale, _ = records.record_paths(root, None, records.overrides_run_id(job))
         if cfg is None:
             plan.state, plan.status, plan.message = "invalid", "failed", error
-            plan.record = records.write_failure(root, job, "failed", f"config: {error}")
+            plan.record = stale
+            if not _recorded_as(stale, "failed", f"config: {error}"):   # written once, not on every rerun
+                records.write_failure(root, job, "failed", f"config: {error}")
         else:
             stale.unlink(missing_ok=True)   # it composes now: an earlier "cannot compose" record is void
             plan.run = records.run_id(cfg)
@@ -173,8 +177,26 @@ def plan_jobs(config_loader, master: DictConfig, jobs: Sequence[Sequence[str]], 
                 plan.state, plan.status = "complete", status
             else:
                 plan.message = why
+                plan.before = _stat_key(plan.record)
         plans.append(plan)
     return plans
+
+
+def _stat_key(path: Path) -> tuple | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_mtime_ns, st.st_ino
+
+
+def _recorded_as(record: Path, status: str, message: str) -> bool:
+    """Whether ``record`` is readable and says ``status`` with ``message``."""
+    try:
+        rec = records.read_record(record)
+    except Exception:  # noqa: BLE001 -- missing or damaged: (re)write it
+        return False
+    return rec["status"] == status and rec["message"] == message
 
 
 def _timeout_like(exc: BaseException | None) -> bool:
@@ -217,7 +239,11 @@ def finish(plans: Sequence[JobPlan], root: Path, outcomes: dict[int, tuple]) -> 
     """After the launcher: record launched runs that left no record (``outcomes``: plan index ->
     (exception or None, log path)), then :func:`summarize`."""
     recorded = _recorded(root)
-    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and p.run not in recorded]
+    # a launched run left no record, or only the one it had before this sweep (an error of an
+    # earlier sweep, its element killed again at the time limit before reaching it): the newer
+    # outcome replaces the older record
+    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and
+               (p.run not in recorded or (p.before is not None and _stat_key(p.record) == p.before))]
     for i, plan in missing:
         _record_unfinished(root, plan, *outcomes[i])
     return summarize(plans, root, _recorded(root) if missing else recorded)
@@ -279,8 +305,8 @@ class SweepProgress(Callback):
     def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
         from hydra.types import RunMode
 
-        if config.hydra.mode != RunMode.MULTIRUN:
-            return
+        if config.hydra.mode != RunMode.MULTIRUN or os.environ.get("SUBMITIT_EXECUTOR"):
+            return   # inside a Submitit element: the submitting terminal shows the sweep's progress
         line = progress_line(Path(config.hydra.sweep.dir))
         # the job's logging config is active here: `freeflyer -q` (root at WARNING) drops the line
         if line and logging.getLogger().isEnabledFor(logging.INFO):
@@ -304,6 +330,9 @@ def register_sweeper() -> None:
     cs = ConfigStore.instance()
     for name in ("freeflyer", "parallel_validation"):
         cs.store(group="hydra/sweeper", name=name, node=FreeflyerSweeperConf, provider="freeflyer")
+    from hydra_plugins.freeflyer_sweeper import register_optuna
+
+    register_optuna()
     try:
         from hydra_plugins.freeflyer_sweeper.launcher import register_launchers
     except ImportError:   # hydra-submitit-launcher not installed: the joblib path still works

@@ -73,7 +73,9 @@ def test_layout_is_fixed_and_readers_see_only_records(root):
     visible = [p for p in root.rglob("*") if p.is_file() and not any(s.startswith(".") for s in p.relative_to(root).parts)]
     assert all(p.suffix == ".parquet" and re.fullmatch(r"[0-9a-f]{12}|x[0-9a-f]{11}", p.stem) for p in visible)
     for p in visible:   # every record at the same depth, the same keys
-        assert [s.split("=")[0] for s in p.relative_to(root).parts[1:4]] == ["robot", "scenario", "controller"]
+        keys = [s.split("=")[0] for s in p.relative_to(root).parts[1:-1]]
+        assert keys == (["robot", "scenario", "controller"] if p.parts[len(root.parts)] == "runs"
+                        else ["columns", "robot", "scenario", "controller"])
     mask = os.umask(0)
     os.umask(mask)
     assert {p.stat().st_mode & 0o777 for p in visible} == {0o666 & ~mask}
@@ -123,7 +125,7 @@ def test_samples_in_every_reader(root):
     con = duckdb.connect()
     got = con.execute(f"select count(*), count(distinct run) from read_parquet('{samples}', union_by_name=true)").fetchone()
     assert got == (len(with_samples), with_samples.run.nunique())
-    pm = f"{root}/samples/robot=pm_planar_3arm/**/*.parquet"     # one scenario kind: no union_by_name
+    pm = f"{root}/samples/*/robot=pm_planar_3arm/**/*.parquet"     # one scenario kind: no union_by_name
     assert con.execute(f"select count(*) from read_parquet('{pm}') where uncertainty_level = 0").fetchone()[0] == \
         len(with_samples[(with_samples.uncertainty_level == 0) & (with_samples.robot_name == "pm_planar_3arm")])
     assert pl.scan_parquet(pm).select(pl.len()).collect().item() == (with_samples.robot_name == "pm_planar_3arm").sum()
@@ -132,7 +134,7 @@ def test_samples_in_every_reader(root):
     ds = freeflyer.results_dataset(root)        # unified by name across kinds
     assert ds.count_rows() == len(with_samples) and "ee_pos_err_hand" in ds.schema.names
     assert ds.schema.field("uncertainty_seed").type == pa.int64()
-    assert len(pd.read_parquet(root / "samples")) == len(with_samples)
+    assert sum(len(pd.read_parquet(f)) for f in freeflyer.results.dataset.sample_kinds(root).values()) == len(with_samples)
     assert df.uncertainty_level.dtype == np.float64 and str(df.uncertainty_seed.dtype) == "Int64"
     assert (df.groupby("run").t.count()[with_samples.run.unique()] == 11).all()   # 0.5 s at 20 Hz, both ends
 
@@ -177,7 +179,7 @@ def test_rerun_retries_exactly_the_right_runs(root, tmp_path):
                         & table.scenario_name.eq("pm_capture")].index)
     assert len(a_ok) == 8
     rec = {r: next(d.glob(f"runs/*/*/*/{r}.parquet")) for r in table.index}
-    smp = {r: next(d.glob(f"samples/*/*/*/{r}.parquet"), None) for r in table.index}
+    smp = {r: next(d.glob(f"samples/*/*/*/*/{r}.parquet"), None) for r in table.index}
     interrupted, corrupt, errored, timed_out, wrong_cols, *kept = a_ok
     rec[interrupted].unlink()                       # samples written, record not: interrupted
     rec[corrupt].write_bytes(rec[corrupt].read_bytes()[:100])   # truncated
@@ -191,8 +193,8 @@ def test_rerun_retries_exactly_the_right_runs(root, tmp_path):
     assert "8 ok" in _summary(proc) and "3 skipped" in _summary(proc)
     after = {r: p.stat().st_mtime_ns for r, p in rec.items() if p.exists()}
     rerun = {r for r in before if after[r] != before[r]} | {interrupted}
-    assert rerun - set(table[table.controller_name.isna()].index) == {interrupted, corrupt, errored, timed_out,
-                                                                       wrong_cols}
+    # exactly these; the records of configs that cannot be composed are written once, not on every rerun
+    assert rerun == {interrupted, corrupt, errored, timed_out, wrong_cols}
     assert len(list(d.glob("runs/*/*/*/*.parquet"))) == len(table)        # never a duplicate
     cols = [c for c in load_results(root).columns if c != "message"]
     pd.testing.assert_frame_equal(load_results(root)[cols].sort_values(["run", "t"]).reset_index(drop=True),
@@ -276,16 +278,20 @@ def test_submitit_local_packs_runs(tmp_path):
     """The cluster path (hydra/launcher=slurm) through submitit's local executor, 2 runs an element."""
     proc = _sweep(tmp_path, "scenario=pm_capture", "controller=mb1,tj,mb2", "sim.t_final=0.5",
                   launcher="submitit_local_small")
-    assert "submitted 3 runs as 2 array elements (2 runs each)" in proc.stderr
+    assert "submitted 3 runs as 2 array elements (2 runs each, the last 1), array " in proc.stderr
     assert "3/3 runs" in proc.stderr and "3 ok" in _summary(proc)
     table = load_run_table(tmp_path)
-    assert (table.status == "ok").all() and table.log_path.nunique() == 2
-    assert all(Path(p).exists() for p in table.log_path)
+    assert (table.status == "ok").all() and table.log_path.nunique() == 3 and table.element_log.nunique() == 2
+    assert all(Path(p).exists() for p in table.log_path) and all(Path(p).exists() for p in table.element_log)
+    for row in table.itertuples():   # each run's own log names it; no sweep-wide progress bars in elements
+        text = Path(row.log_path).read_text()
+        assert " ".join(row.overrides) in text.splitlines()[0]
+    assert not any("runs, " in Path(p).read_text() for p in table.element_log)
 
 
 def test_optuna_study_of_five_trials(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
-    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hydra/sweeper=optuna", "+hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=5",
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=5",
            "sim.t_final=1", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}"]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -297,6 +303,31 @@ def test_optuna_study_of_five_trials(tmp_path):
     ok = table[table.status == "ok"]
     assert best["best_value"] == pytest.approx(ok.peak_ee_err.min())     # the objective is the record's metric
     assert table.uncertainty_level.eq(0.1).all()
+    import optuna   # the study is kept in the results folder (SQLite): a rerun resumes it
+
+    assert len(optuna.load_study(study_name="pm_capture_tj", storage=f"sqlite:///{tmp_path}/optuna.db").trials) == 5
+
+
+def test_optuna_study_in_which_every_trial_fails_ends_in_one_line_and_resumes(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    import optuna
+    import yaml
+
+    # pm_capture has no counter momentum: every trial's objective is NULL, every trial fails
+    cmd = [sys.executable, "-m", "pipelines.run", "-m", "hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=2",
+           "objective.metric=peak_counter_momentum", "sim.t_final=0.2", "hydra.launcher.n_jobs=2",
+           f"hydra.sweep.dir={tmp_path}"]
+    for attempt in (1, 2):
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)
+        assert proc.returncode == 1, proc.stderr[-3000:]
+        assert "No trials are completed yet" not in proc.stderr and "Record does not exist" not in proc.stderr
+        assert "peak_counter_momentum is NULL" in proc.stdout + proc.stderr     # each trial says why it failed
+        (line,) = [ln for ln in proc.stderr.splitlines() if ln.startswith("optuna: every trial")]
+        assert "pm_capture_tj" in line
+        result = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
+        assert result["best_value"] is None and result["n_complete"] == 0 and result["message"] == line
+        study = optuna.load_study(study_name="pm_capture_tj", storage=f"sqlite:///{tmp_path}/optuna.db")
+        assert len(study.trials) == 2 * attempt     # the second sweep continued the stored study
 
 
 def test_objective_of_a_run_that_did_not_end_ok_is_a_clear_failure(tmp_path):
