@@ -16,34 +16,38 @@ _OUTPUT_DIR_KEYS = ("hydra.run.dir", "hydra.sweep.dir")
 _PLAIN_CHOICE = re.compile(r"^[\w.\-]+(,[\w.\-]+)*$")  # a choice or a sweep list, no function / glob
 
 
-def _group_choices(conf_dirs: list[Path], group: str) -> dict[str, Path] | None:
-    """choice -> its YAML file, over the package's config folder and the user's search path
-    (the first folder holding a choice wins, as in Hydra); None when no folder has the group."""
-    folders = [d / group for d in conf_dirs if (d / group).is_dir()]
-    if not folders:
-        return None
-    out: dict[str, Path] = {}
-    for folder in folders:
-        for f in sorted(folder.glob("*.yaml")):
-            out.setdefault(f.stem, f)
-    return dict(sorted(out.items()))
+def _group_choices(conf_dirs: list[Path], group: str) -> dict[Path, list[str]] | None:
+    """folder -> options of ``group`` in each config folder that has it (None: no folder has it)."""
+    found = {}
+    for conf_dir in conf_dirs:
+        folder = conf_dir / group
+        if folder.is_dir():
+            found[conf_dir] = sorted(p.stem for p in folder.glob("*.yaml"))
+    return found or None
 
 
-def _search_dirs(args: list[str]) -> list[Path]:
-    """Config folders the command line adds: ``hydra.searchpath=[file://DIR,...]`` and
-    ``--config-dir DIR`` / ``-cd DIR`` (``pkg://`` entries are left to Hydra)."""
-    dirs = []
-    for i, arg in enumerate(args):
-        if arg.lstrip("+").startswith("hydra.searchpath="):
-            for item in arg.split("=", 1)[1].strip("[]").split(","):
-                item = item.strip().strip("'\"")
-                if item.startswith("file://"):
-                    dirs.append(Path(item[len("file://"):]).expanduser())
-        elif arg in ("--config-dir", "-cd") and i + 1 < len(args):
-            dirs.append(Path(args[i + 1]).expanduser())
-        elif arg.startswith("--config-dir="):
-            dirs.append(Path(arg.split("=", 1)[1]).expanduser())
-    return dirs
+def _listing(found: dict[Path, list[str]], group: str, package_conf: Path) -> str:
+    """``conf/robot has a, b; /home/me/myconf/robot has mine``: every folder's options."""
+    parts = []
+    for folder, names in found.items():
+        where = f"conf/{group}" if folder == package_conf else str(folder / group)
+        parts.append(f"{where} has {', '.join(names) if names else 'nothing'}")
+    return "; ".join(parts)
+
+
+def _robot_file_problem(value: str) -> str | None:
+    """The one-line problem with ``robot=<file>`` (each file of a list), else None."""
+    from freeflyer.model.robot import parse_robot_file
+    from freeflyer.pipelines.robots import is_robot_path
+
+    for name in value.split(","):
+        if not is_robot_path(name):
+            continue
+        try:
+            parse_robot_file(name)
+        except ValueError as exc:
+            return str(exc)
+    return None
 
 
 def _is_empty(path: Path) -> bool:
@@ -65,17 +69,21 @@ def _file_ancestor(path: Path) -> Path | None:
     return None
 
 
-def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
+def override_problem(args: list[str], conf_dirs: str | Path | list) -> str | None:
     """The one-line problem with ``args`` (Hydra command-line overrides), else None.
 
     Checked: ``group=choice`` (and sweeps ``group=a,b``) for every config group folder in
-    ``conf_dir`` (robot, controller, scenario, ...) and in the folders of ``hydra.searchpath=[file://DIR]``
-    / ``--config-dir``: the choice must name a YAML file in one of them, and
-    ``null`` is refused; ``hydra.run.dir`` / ``hydra.sweep.dir`` must not lie under a file.
-    In a sweep (``-m``) unknown choices are left to the sweeper, which records each job it cannot
-    compose as ``failed`` (with its overrides and the message) and runs the rest (README, Sweeps).
-    Anything else is left to Hydra and the app."""
-    conf_dirs = [*_search_dirs(args), Path(conf_dir)]   # the user's first: they may shadow a package choice
+    ``conf_dirs`` (the package's ``conf/`` first, then the user's config folders,
+    :func:`freeflyer.pipelines.robots.config_dirs`: robot, controller, scenario, ...): the choice
+    must name a YAML file in one of them, and ``null`` is refused; ``robot=<file>`` must be a robot
+    file that reads and validates (YAML or URDF); ``hydra.run.dir`` / ``hydra.sweep.dir`` must
+    not lie under a file. In a sweep (``-m``) unknown choices and bad robot files are left to the
+    sweeper, which records each job it cannot compose or run as ``failed`` (with its overrides and
+    the message) and runs the rest (README, Sweeps). Anything else is left to Hydra and the app."""
+    from freeflyer.pipelines.robots import ROBOT_GROUP, is_robot_path
+
+    dirs = [Path(d) for d in ([conf_dirs] if isinstance(conf_dirs, (str, Path)) else conf_dirs)]
+    package_conf = dirs[0]
     sweeping = any(a in ("-m", "--multirun") for a in args)
     for arg in args:
         if arg.startswith("-") or "=" not in arg:
@@ -89,22 +97,30 @@ def override_problem(args: list[str], conf_dir: str | Path) -> str | None:
             continue
         if key.startswith("hydra") or "@" in key or "." in key:
             continue
-        options = _group_choices(conf_dirs, key)
-        if options is None:
+        found = _group_choices(dirs, key)
+        if found is None:
             continue
         if value.strip().lower() in ("null", "none", "~", ""):
-            return f"{key}: a {key} is required, got {value or 'nothing'!r} (conf/{key} has {', '.join(options)})"
+            return f"{key}: a {key} is required, got {value or 'nothing'!r} ({_listing(found, key, package_conf)})"
+        if key == ROBOT_GROUP and any(is_robot_path(v) for v in value.split(",")):
+            problem = None if sweeping else _robot_file_problem(value)
+            if problem:
+                return problem
+            value = ",".join(v for v in value.split(",") if not is_robot_path(v))
+            if not value:
+                continue
         if not _PLAIN_CHOICE.match(value):
             continue
         for name in value.split(","):
             if sweeping:
                 break
-            if name not in options:
-                return (f"{key}: unknown {key} {name!r} (conf/{key} has {', '.join(options)}); "
-                        f"pick one or add conf/{key}/{name}.yaml (or {key}/{name}.yaml in a folder of "
-                        f"hydra.searchpath=[file://DIR])")
-            if _is_empty(options[name]):
-                where = (f"conf/{key}/{name}.yaml" if options[name].parent.parent == Path(conf_dir)
-                         else str(options[name]))
-                return f"{key}={name}: {where} is empty (a {key} config is a mapping of its keys)"
+            home = next((d for d, names in found.items() if name in names), None)
+            if home is None:
+                more = " or a robot file (.yaml, .urdf) by its path" if key == ROBOT_GROUP else ""
+                return (f"{key}: unknown {key} {name!r} ({_listing(found, key, package_conf)}); "
+                        f"pick one{more}, or add {key}/{name}.yaml to a config folder (--config-dir, "
+                        f"hydra.searchpath or FREEFLYER_CONFIG_PATH)")
+            if _is_empty(home / key / f"{name}.yaml"):
+                where = f"conf/{key}" if home == package_conf else str(home / key)
+                return f"{key}={name}: {where}/{name}.yaml is empty (a {key} config is a mapping of its keys)"
     return None

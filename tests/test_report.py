@@ -64,8 +64,8 @@ def dataset(tmp_path_factory):
     (root / "selfcheck.json").write_text("{not json")
     (root / "ids.json").write_text(json.dumps(ids))
     # a run that was interrupted between its samples and its run record
-    (some,) = (root / "samples" / "robot=uy_3dof" / "scenario=uy_capture").glob("controller=rmrc/*.parquet")
-    incomplete = root / "samples" / "robot=uy_3dof" / "scenario=uy_deploy" / "controller=rmrc" / "0123456789ab.parquet"
+    (some,) = root.glob("samples/*/robot=uy_3dof/scenario=uy_capture/controller=rmrc/*.parquet")
+    incomplete = some.parents[2] / "scenario=uy_deploy" / "controller=rmrc" / "0123456789ab.parquet"
     incomplete.parent.mkdir(parents=True)
     shutil.copy(some, incomplete)
     return root
@@ -321,7 +321,7 @@ def test_render_writes_the_report(rendered, dataset):
     md = (out / "report.md").read_text()
     for fig_id in res.figures:
         assert f"id='{fig_id}'" in html and f"figures/{fig_id}.png" in md
-    assert html.count("data:image/png;base64,") == len(res.figures)   # self-contained
+    assert html.count("data:image/png;base64,") == len(res.figures) + len(res.sweep_figures)   # self-contained
     for fig_id in ("pm_fig5", "pm_fig6", "uy_fig3", "uy_fig4", "uy_fig6", "uy_fig7", "uy_jstar"):
         assert fig_id in res.missing
         assert re.search(rf"{fig_id}.{{0,80}}not in this dataset", html)
@@ -358,9 +358,10 @@ def test_runs_and_provenance_listed(rendered, ids):
 # ----------------------------------------------------------------------------- command line
 def test_cli_partial_dataset_and_missing_dir(dataset, tmp_path):
     partial = tmp_path / "partial"
-    for tree in ("runs", "samples"):
-        rel = Path(tree, "robot=pm_spatial_2arm", "scenario=pm_3d_singularity")
-        shutil.copytree(dataset / rel, partial / rel)
+    for tree in ("runs", "samples/*"):
+        for src in dataset.glob(f"{tree}/robot=pm_spatial_2arm/scenario=pm_3d_singularity"):
+            rel = src.relative_to(dataset)
+            shutil.copytree(src, partial / rel)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pipelines.report", f"hydra.run.dir={tmp_path / 'hydra'}"]
     proc = subprocess.run(cmd + [f"results={partial}", f"out={out}", "gif_frames=2"], cwd=ROOT,

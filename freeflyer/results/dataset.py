@@ -24,7 +24,7 @@ from freeflyer.results import records
 from freeflyer.results.writer import write_table_atomic
 
 __all__ = ["DatasetError", "config_value", "find_runs", "read_run", "load_run_table", "load_results",
-           "results_dataset", "run_status", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
+           "results_dataset", "run_status", "sample_kinds", "IDENTITY_KEYS", "OLD_RESULTS_FILE"]
 
 OLD_RESULTS_FILE = "results.parquet"   # the layout before issue 9
 # Config values the report selects runs by (``scenario.name`` is the column ``scenario_name``).
@@ -32,7 +32,8 @@ IDENTITY_KEYS = ("scenario_name", "robot_name", "controller_name", "controller_a
                  "uncertainty_level", "uncertainty_seed", "planner_decel_ratio", "planner_grasp_misalignment_deg")
 _RECORD_GLOB = f"{records.RUNS_DIR}/*/*/*/*.parquet"
 _CACHE = Path(records.HIDDEN_DIR, "run_table.parquet")   # see _run_table
-_SAMPLES_GLOB = f"{records.SAMPLES_DIR}/*/*/*/*.parquet"
+_SAMPLES_GLOBS = (f"{records.SAMPLES_DIR}/{records.SAMPLES_KIND_KEY}=*/*/*/*/*.parquet",
+                  f"{records.SAMPLES_DIR}/robot=*/*/*/*.parquet")    # the layout before the columns= level
 _KEY_COLUMNS = ("_mtime_ns", "_size", "_ino", "_ctime_ns")   # a cached row is kept while all four match (_listing)
 
 
@@ -61,10 +62,23 @@ def find_runs(root) -> list[Path]:
     return sorted(_check_root(root).glob(_RECORD_GLOB))
 
 
+def _samples_files(root: Path) -> list[Path]:
+    return sorted(p for pattern in _SAMPLES_GLOBS for p in root.glob(pattern))
+
+
 def _orphans(root: Path, record_paths: list[Path]) -> list[Path]:
     """Samples files with no run record: runs interrupted between the two writes (or in progress)."""
     have = {p.relative_to(root / records.RUNS_DIR) for p in record_paths}
-    return [p for p in sorted(root.glob(_SAMPLES_GLOB)) if p.relative_to(root / records.SAMPLES_DIR) not in have]
+    return [p for p in _samples_files(root) if Path(*p.relative_to(root / records.SAMPLES_DIR).parts[-4:]) not in have]
+
+
+def sample_kinds(root) -> dict[str, Path]:
+    """kind -> folder of every ``samples/columns=<kind>/`` folder under ``root``: each holds samples
+    with identical columns, which any Parquet reader reads whole in one call
+    (:func:`freeflyer.results.records.samples_kind`)."""
+    base = _check_root(root) / records.SAMPLES_DIR
+    prefix = f"{records.SAMPLES_KIND_KEY}="
+    return {p.name[len(prefix):]: p for p in sorted(base.glob(prefix + "*")) if p.is_dir()}
 
 
 def _problem(on_error: str, problems: list[str], text: str) -> None:
@@ -189,6 +203,12 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
     fresh = sorted(p for p in listing if p not in seen)
     parts = [cached.take(pa.array(keep, pa.int64()))] if keep else []
     if fresh:
+        summarized = _from_summaries(root, listing, set(fresh))
+        if summarized is not None and summarized.num_rows:
+            parts.append(summarized)
+            done = set(summarized.column("_path").to_pylist())
+            fresh = [p for p in fresh if p not in done]
+    if fresh:
         table = _read_records(root, [root / records.RUNS_DIR / p for p in fresh], on_error, problems)
         names = table.column("_path").to_pylist()
         table = table.append_column("_mtime_ns", pa.array([listing[p][0] for p in names], pa.int64()))
@@ -198,7 +218,7 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
         parts.append(table.select(_cache_schema().names))
     full = pa.concat_tables(parts) if parts else _cache_schema().empty_table()
     full = full.sort_by("_path")
-    if fresh or (cached is not None and len(keep) != cached.num_rows) or (cached is None and full.num_rows):
+    if len(parts) > 1 or fresh or (cached is not None and len(keep) != cached.num_rows) or (cached is None and full.num_rows):
         try:
             write_table_atomic(cache_path, full)
         except OSError:
@@ -207,11 +227,39 @@ def _run_table(root: Path, on_error: str, problems: list[str]) -> pa.Table:
 
 
 def _cache_schema() -> pa.Schema:
-    schema = records.run_schema()
-    schema = schema.append(pa.field("_path", pa.string()))
-    for name in _KEY_COLUMNS:
-        schema = schema.append(pa.field(name, pa.int64()))
-    return schema
+    return records.summary_schema()
+
+
+def _from_summaries(root: Path, listing: dict, wanted: set) -> pa.Table | None:
+    """Rows of the summaries (:class:`freeflyer.results.records.RecordSummary`) for the records
+    in ``wanted`` whose path, mtime, size, inode and ctime are still those the summary copied; one row
+    per record (the first summary's, when several copy the same file). None without summaries."""
+    files = sorted((root / records.SUMMARY_DIR).glob("*.parquet"))
+    if not files:
+        return None
+    from concurrent.futures import ThreadPoolExecutor
+
+    schema = _cache_schema()
+
+    def read(path):
+        try:
+            table = pq.read_table(path)
+            return table.select(schema.names).cast(schema) if table.schema.remove_metadata() != schema else table
+        except Exception:  # noqa: BLE001 -- a damaged or foreign summary: the records are read instead
+            return None
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        tables = [t for t in pool.map(read, files) if t is not None]
+    if not tables:
+        return None
+    table = pa.concat_tables(tables)
+    keys = zip(table.column("_path").to_pylist(), *(table.column(c).to_pylist() for c in _KEY_COLUMNS))
+    take, taken = [], set()
+    for i, (path, *stat) in enumerate(keys):
+        if path in wanted and path not in taken and listing.get(path) == tuple(stat):
+            take.append(i)
+            taken.add(path)
+    return table.take(pa.array(take, pa.int64()))
 
 
 def load_run_table(root, *, on_error: str = "raise") -> pd.DataFrame:
@@ -290,15 +338,16 @@ def load_results(root, *, on_error: str = "raise") -> pd.DataFrame:
 
 def results_dataset(root, what: str = "samples") -> pads.Dataset:
     """The samples (``what="samples"``) or run records (``"runs"``) under ``root`` as a pyarrow
-    dataset with the Hive partitions ``robot``, ``scenario``, ``controller``; samples of
-    different scenario kinds are unified by column name."""
+    dataset with the Hive partitions ``robot``, ``scenario``, ``controller`` (and the samples'
+    ``columns``); samples of different kinds are unified by column name (absent columns null)."""
     root = _check_root(root)
     if what not in ("samples", "runs"):
         raise ValueError(f"what: 'samples' or 'runs' (got {what!r})")
-    files = sorted(root.glob(_SAMPLES_GLOB if what == "samples" else _RECORD_GLOB))
+    files = _samples_files(root) if what == "samples" else sorted(root.glob(_RECORD_GLOB))
     base = root / (records.SAMPLES_DIR if what == "samples" else records.RUNS_DIR)
-    part = pads.partitioning(pa.schema([("robot", pa.string()), ("scenario", pa.string()),
-                                        ("controller", pa.string())]), flavor="hive")
+    keys = ([(records.SAMPLES_KIND_KEY, pa.string())] if what == "samples" else []) + \
+        [("robot", pa.string()), ("scenario", pa.string()), ("controller", pa.string())]
+    part = pads.partitioning(pa.schema(keys), flavor="hive")
     if what == "runs":
         schema = records.run_schema()
     else:
