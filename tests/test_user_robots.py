@@ -4,9 +4,8 @@ from the user's own config folder, in ``freeflyer run`` (single and ``-m`` over 
 checkout; bad robot files refused in one line (exit 2, nothing written); the run id follows the
 robot's content, not its path.
 
-Until scenario kinds state what they need (issue 16, another part), ``pm_capture`` needs two arms
-and an antenna named arm1, arm2, antenna and ``scenario.robot`` names the robot: the robots here
-fit that, and the command lines set ``scenario.robot=${robot.name}``.
+Scenario kinds read what they need from the robot's structure (``freeflyer.scenarios.kinds``), so the
+command lines name only the robot file and the scenario.
 """
 from __future__ import annotations
 
@@ -24,7 +23,6 @@ import freeflyer
 
 FREEFLYER = shutil.which("freeflyer", path=str(Path(sys.executable).parent)) or shutil.which("freeflyer")
 CHECKOUT = Path(__file__).resolve().parents[1]
-SAME_ROBOT_NAME = "scenario.robot=${robot.name}"   # see the module docstring
 SHORT = "sim.t_final=0.3"
 
 # Two arms of two links and a one-link antenna, planar (pm_capture's shape), our own numbers.
@@ -120,7 +118,7 @@ def _record(out: Path) -> dict:
 
 
 def test_run_a_planar_robot_yaml(work):
-    proc = freeflyer_cmd(work, "run", "robot=my_planar.yaml", "scenario=pm_capture", SAME_ROBOT_NAME, SHORT,
+    proc = freeflyer_cmd(work, "run", "robot=my_planar.yaml", "scenario=pm_capture", SHORT,
                          "hydra.run.dir=planar")
     row = _record(work / "planar")
     # 0.3 s of a 15 s capture: the run ends before the grasp (missed, exit 1) -- it ran on our robot
@@ -131,7 +129,7 @@ def test_run_a_planar_robot_yaml(work):
 
 
 def test_run_a_urdf_then_fmu(work):
-    proc = freeflyer_cmd(work, "run", "robot=my_arm.urdf", "scenario=uy_deploy", SAME_ROBOT_NAME, SHORT,
+    proc = freeflyer_cmd(work, "run", "robot=my_arm.urdf", "scenario=uy_deploy", SHORT,
                          "hydra.run.dir=urdf")
     assert proc.returncode == 0, proc.stderr
     row = _record(work / "urdf")
@@ -148,7 +146,7 @@ def test_run_a_urdf_then_fmu(work):
 
 
 def test_sweep_over_robot_files_and_content_identity(work):
-    sweep = freeflyer_cmd(work, "run", "-m", "robot=my_arm.urdf,arm_b.yaml", "scenario=uy_deploy", SAME_ROBOT_NAME,
+    sweep = freeflyer_cmd(work, "run", "-m", "robot=my_arm.urdf,arm_b.yaml", "scenario=uy_deploy",
                           SHORT, "hydra.sweep.dir=sweep")
     assert sweep.returncode == 0, sweep.stderr
     assert "sweep: 2 runs: 2 ok" in sweep.stdout
@@ -159,11 +157,11 @@ def test_sweep_over_robot_files_and_content_identity(work):
     other = work / "elsewhere"
     other.mkdir()
     shutil.copy(work / "arm_b.yaml", other / "copy_of_b.yaml")
-    again = freeflyer_cmd(work, "run", "-m", "robot=elsewhere/copy_of_b.yaml", "scenario=uy_deploy", SAME_ROBOT_NAME,
+    again = freeflyer_cmd(work, "run", "-m", "robot=elsewhere/copy_of_b.yaml", "scenario=uy_deploy",
                           SHORT, "hydra.sweep.dir=sweep")
     assert again.returncode == 0 and "1 skipped (complete)" in again.stdout, again.stdout
     (other / "copy_of_b.yaml").write_text(_spatial_yaml("arm_b", upper_mass=46.0))
-    edited = freeflyer_cmd(work, "run", "-m", "robot=elsewhere/copy_of_b.yaml", "scenario=uy_deploy", SAME_ROBOT_NAME,
+    edited = freeflyer_cmd(work, "run", "-m", "robot=elsewhere/copy_of_b.yaml", "scenario=uy_deploy",
                            SHORT, "hydra.sweep.dir=sweep")
     assert edited.returncode == 0 and "0 skipped" in edited.stdout, edited.stdout
     table = freeflyer.load_run_table(work / "sweep")
@@ -180,7 +178,7 @@ def test_robot_from_the_users_config_folder(work):
         proc = freeflyer_cmd(work, "run", "robot=mine", *route, "--cfg", "job", env=env)
         assert proc.returncode == 0, (route, proc.stderr)
         assert yaml.safe_load(proc.stdout)["robot"]["name"] == "mine"
-    proc = freeflyer_cmd(work, "run", "robot=mine", "scenario=uy_deploy", SAME_ROBOT_NAME, SHORT, "hydra.run.dir=mine",
+    proc = freeflyer_cmd(work, "run", "robot=mine", "scenario=uy_deploy", SHORT, "hydra.run.dir=mine",
                          env={"FREEFLYER_CONFIG_PATH": str(conf)})
     assert proc.returncode == 0, proc.stderr
     assert _record(work / "mine")["robot_source"] == str(conf / "robot" / "mine.yaml")
