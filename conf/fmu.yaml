@@ -1,6 +1,7 @@
 # python -m pipelines.fmu robot=<name> fmu.version=<2|3> fmu.out=PATH.fmu
 # Builds the plant as a co-simulation FMU from the generated model C (fmu/README.md).
 defaults:
+  - fmu_schema   # structured schema (pipelines/app_schemas.py): typos, + keys and wrong types are refused
   - robot: pm_planar_3arm   # conf/robot/<name>.yaml, as in the run pipeline
   - _self_
   - override hydra/job_logging: stdout   # no fmu.log in the current folder

@@ -43,5 +43,6 @@ hydra:
   job:
     chdir: false
 defaults:
+  - paper_schema   # structured schema (pipelines/app_schemas.py): typos, + keys and wrong types are refused
   - _self_
   - override hydra/job_logging: stdout

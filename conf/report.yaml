@@ -3,6 +3,7 @@
 # selfcheck.json beside the runs when the main job made them); OUTDIR: where index.html, report.md,
 # claims.json and figures/ go.
 defaults:
+  - report_schema   # structured schema (pipelines/app_schemas.py): typos, + keys and wrong types are refused
   - _self_
   - override hydra/job_logging: stdout   # no log file in the Hydra run directory
 results: ???

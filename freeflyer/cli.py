@@ -5,25 +5,58 @@ overrides, ``--help``, ``--cfg job``, ``-m`` and Hydra's shell completion. Compl
 (``eval "$(freeflyer run -sc install=bash)"``) registers the ``freeflyer`` command; the shell
 then calls ``freeflyer -sc query=bash`` with the line typed so far in ``COMP_LINE``, which
 names the sub-command: we complete the sub-command itself, or strip it from the line and let
-that app's Hydra answer (Hydra's parser expects ``<program> <overrides>``).
+that app's Hydra answer (Hydra's parser expects ``<program> <overrides>``), keeping only the
+candidates that sub-command accepts.
+
+One error path: before the app runs, the command line is parsed and composed here and the
+app's own checks run on the composed config (:func:`check_command`), so a bad input is refused
+before any folder is created or any model compiled. Whatever goes wrong -- there or inside
+the app -- ends as one line ``error: <key or file>: <what is allowed>`` with the exit status
+of its class (:data:`EXIT_CODES`); ``-v`` (or ``HYDRA_FULL_ERROR=1``) shows the traceback.
 """
 from __future__ import annotations
 
+import errno
 import importlib
 import os
+import re
 import sys
 
 SUBCOMMANDS = {"run": "one maneuver or a sweep (-m)", "paper": "the main job: both papers and the report",
                "report": "the report of a results folder", "fmu": "the plant as an FMU"}
 _COMPLETION_FLAGS = ("-sc", "--shell-completion")
+_QUESTION_FLAGS = ("-h", "--help", "--hydra-help", "-c", "--cfg", "--info", "-i", "-p", "--package", "--resolve")
+_SWEEP_FLAGS = ("-m", "--multirun")
+_VERBOSE_FLAGS = ("-v", "--verbose")
+CHECK_FLAG = "--check"  # validate the command line (compose + every check), run nothing, write nothing
+
+# Exit statuses of the command (README "Exit status").
+EXIT_OK = 0
+EXIT_NOT_OK = 1          # the run (or a run of the sweep) ended other than ok; the record says why
+EXIT_INPUT = 2           # bad input: an override, a config value, a robot/study/FMU file; nothing written
+EXIT_ENVIRONMENT = 3     # the machine: disk full, folder not writable, file too large, out of memory
+EXIT_INTERNAL = 4        # a bug: an unexpected exception (-v prints its traceback)
+EXIT_INTERRUPTED = 130   # Ctrl-C (128 + SIGINT, the shell's convention)
+EXIT_CODES = {"ok": EXIT_OK, "not ok": EXIT_NOT_OK, "input": EXIT_INPUT, "environment": EXIT_ENVIRONMENT,
+              "internal": EXIT_INTERNAL, "interrupted": EXIT_INTERRUPTED}
+
+# errno values that are the machine's fault, not the input's
+_ENVIRONMENT_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EPERM,
+                       errno.ENOMEM, errno.EIO, errno.EMFILE, errno.ENFILE, errno.ENOTDIR, errno.EISDIR,
+                       errno.EEXIST, errno.ENOENT, errno.EBUSY, errno.ETXTBSY}
+
+
+class CommandError(ValueError):
+    """A bad command line or config value: one line, exit status 2."""
 
 
 def _usage() -> str:
     lines = [f"  {name:7s} {what}" for name, what in SUBCOMMANDS.items()]
-    return ("usage: freeflyer <command> [overrides] (--help after a command: its options; "
+    return ("usage: freeflyer [-v] <command> [--check] [overrides] (--help after a command: its options; "
             "eval \"$(freeflyer run -sc install=bash)\": tab completion)\n" + "\n".join(lines))
 
 
+# ------------------------------------------------------------------------------ completion
 def _completion_target(argv: list[str]) -> str | None:
     """The sub-command a bare ``freeflyer -sc ...`` (the shell's completion call) is about.
 
@@ -45,26 +78,337 @@ def _completion_target(argv: list[str]) -> str | None:
     return "run"  # any app installs the same script: it registers the `freeflyer` command
 
 
-def app_argv_problem(command: str, args: list[str]) -> str | None:
-    """A one-line problem with the overrides given to ``command``, checked before Hydra runs."""
+def accepted_names(command: str) -> tuple[set[str], set[str]]:
+    """(config groups, top-level keys) that ``command`` accepts on its command line: the
+    groups of its defaults list (``robot``, ``controller``, ...; ``+experiment`` style groups
+    for ``run``) and its config's keys. Tab completion offers only these."""
+    from omegaconf import OmegaConf
+
+    cfg = _compose(command, [])
+    choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
+    groups = {g for g in choices if not g.startswith("hydra/")}
+    if command == "run":
+        groups |= {"experiment", "hparams_search"}
+    keys = {k for k in cfg if k != "hydra"}
+    return groups, keys
+
+
+def _accepted_candidate(word: str, groups: set[str], keys: set[str]) -> bool:
+    name = word.lstrip("+~")
+    if name.startswith("-") or name.startswith("hydra"):
+        return True
+    head = re.split(r"[.=/]", name, maxsplit=1)[0]
+    return head in groups or head in keys
+
+
+def _complete(command: str, argv: list[str]) -> None:
+    """Hydra's completion for ``command``, filtered to what that sub-command accepts (Hydra
+    offers every group folder of the shared config tree, e.g. ``controller=`` to ``fmu``)."""
+    import contextlib
+    import io
+
+    buffer = io.StringIO()
+    sys.argv = [os.path.basename(sys.argv[0] or "freeflyer"), *argv]
+    with contextlib.redirect_stdout(buffer):
+        try:
+            importlib.import_module(f"freeflyer.pipelines.{command}").main()
+        except SystemExit:
+            pass
+    out = buffer.getvalue()
+    if not any(a.startswith("query") for a in argv):
+        sys.stdout.write(out)  # install / uninstall: the shell script
+        return
+    groups, keys = accepted_names(command)
+    words = [w for w in out.split() if _accepted_candidate(w, groups, keys)]
+    sys.stdout.write(" ".join(words) + ("\n" if words else ""))
+
+
+# ------------------------------------------------------------------------------ checks
+def _compose(command: str, overrides: list[str]):
+    from hydra import compose, initialize_config_dir
+
+    from freeflyer.pipelines import CONF_DIR
+    from freeflyer.pipelines.app_schemas import register_app_schemas
+    from freeflyer.pipelines.schema import register
+
+    register()
+    register_app_schemas()
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        return compose(config_name=command, overrides=overrides, return_hydra_config=True)
+
+
+def _node(cfg, key: str):
+    """The OmegaConf node at dotted ``key`` (None when there is none)."""
+    node = cfg
+    for part in key.split("."):
+        try:
+            node = node._get_node(part)
+        except Exception:  # noqa: BLE001 -- not a container, a list index ...: no typed node
+            return None
+        if node is None:
+            return None
+    return node
+
+
+def _schema_fields(node) -> set[str] | None:
+    """Field names of the dataclass behind a config node (None when it is a free mapping)."""
+    import dataclasses
+
+    from omegaconf import OmegaConf
+
+    try:
+        kind = OmegaConf.get_type(node)
+    except Exception:  # noqa: BLE001
+        return None
+    if kind is None or not dataclasses.is_dataclass(kind):
+        return None
+    return {f.name for f in dataclasses.fields(kind)}
+
+
+def _nearest(word: str, options) -> str:
+    import difflib
+
+    near = difflib.get_close_matches(word, sorted(options), n=1, cutoff=0.6)
+    return f"did you mean {near[0]!r}? " if near else ""
+
+
+def _plain_overrides(command: str, parsed, sweeping: bool, groups: set[str]) -> list[str]:
+    """The overrides to compose for the checks: a sweep's swept values replaced by their first
+    (a swept group choice is left to the sweeper, which records a choice it cannot compose)."""
+    out = []
+    for ov in parsed:
+        if ov.is_sweep_override():
+            if not sweeping or ov.key_or_group in groups or ov.key_or_group.startswith("hydra"):
+                continue
+            try:
+                first = next(iter(ov.sweep_string_iterator()))
+            except Exception:  # noqa: BLE001 -- interval() and other non-enumerable sweeps (Optuna)
+                continue
+            prefix = ov.get_key_element()
+            out.append(f"{prefix}={first}")
+        else:
+            out.append(ov.input_line)
+    return out
+
+
+def _typed_overrides(args: list[str], parsed, cfg) -> list[str]:
+    """``args`` with string settings taken as written: Hydra reads ``fmu.cc=false`` as a boolean
+    and ``fmu.out=2`` as a number, which OmegaConf then stores as ``'False'`` / ``'2'``; a path or
+    compiler is the text typed, so such a value is passed quoted. A boolean given to a number
+    setting (``fmu.rtol=true``, stored as 1.0) is refused."""
+    from omegaconf.nodes import BooleanNode, FloatNode, IntegerNode, StringNode
+
+    rewrites = {}
+    for ov in parsed:
+        if ov.is_sweep_override() or ov.is_delete() or ov.key_or_group.startswith("hydra"):
+            continue
+        value = ov.value()
+        node = _node(cfg, ov.key_or_group)
+        if isinstance(node, StringNode) and isinstance(value, (bool, int, float)):
+            text = ov.input_line.split("=", 1)[1]
+            rewrites[ov.input_line] = f"{ov.get_key_element()}='{text}'"
+        elif isinstance(node, (FloatNode, IntegerNode)) and isinstance(value, bool):
+            what = "an integer" if isinstance(node, IntegerNode) else "a number"
+            raise CommandError(f"{ov.key_or_group}: must be {what} (got {str(value).lower()})")
+        elif isinstance(node, BooleanNode) and not isinstance(value, bool) and value is not None:
+            raise CommandError(f"{ov.key_or_group}: must be true or false (got {value!r})")
+    return [rewrites.get(a, a) for a in args]
+
+
+def _check_appended_keys(parsed, cfg, groups: set[str]) -> None:
+    """``+key=value`` adds a key Hydra's struct mode would refuse without the ``+``: refused
+    here when the mapping it lands in has a schema without that field (``+sim.foo=1``)."""
+    for ov in parsed:
+        if ov.key_or_group.startswith("hydra") or not ov.input_line.lstrip().startswith("+"):
+            continue
+        key = ov.key_or_group
+        if "/" in key or "@" in key or key in groups:
+            continue  # +group=choice: a config group appended to the defaults list
+        parent_key, _, leaf = key.rpartition(".")
+        parent = cfg if not parent_key else _node(cfg, parent_key)
+        fields = _schema_fields(parent) if parent is not None else None
+        if fields is not None and leaf not in fields:
+            where = parent_key or "the config"
+            raise CommandError(f"{key}: unknown key ({_nearest(leaf, fields)}{where} has: {', '.join(sorted(fields))})")
+
+
+def _compose_for(command: str, overrides: list[str], groups: set[str]):
+    """:func:`_compose`, a group the sub-command does not have named with the ones it has."""
+    from hydra.errors import ConfigCompositionException
+
+    try:
+        return _compose(command, overrides)
+    except ConfigCompositionException as exc:
+        m = re.match(r"Could not override '([^']+)'\. No match in the defaults list", str(exc))
+        if not m:
+            raise
+        have = ", ".join(f"{g}=..." for g in sorted(groups)) or "no config groups"
+        raise CommandError(f"{m[1]}: 'freeflyer {command}' has no {m[1]} (it takes {have} and its keys; "
+                           f"freeflyer {command} --help)") from None
+
+
+def check_command(command: str, args: list[str]) -> list[str]:
+    """Every check of ``freeflyer <command> <args>`` that needs no simulation: the override
+    syntax, composition (unknown keys and groups, types), string settings, ``+`` keys, output
+    folders and the app's own settings (``check_config`` of the app module: the robot file, the
+    robot-scenario fit, every value's range, the objective). Raises a one-line exception (mapped
+    by :func:`describe_exception`); returns ``args`` with string settings quoted as typed."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import OmegaConf, open_dict
+
     from freeflyer.pipelines import CONF_DIR
     from freeflyer.pipelines.overrides import override_problem
 
-    if any(a in ("-h", "--help", "--hydra-help", "-c", "--cfg", "--info", "-i") or a.startswith("--info")
-           for a in args):
-        return None  # a question about the config, not a run
-    return override_problem(args, CONF_DIR)
+    sweeping = any(a in _SWEEP_FLAGS for a in args)
+    overrides = [a for a in args if not a.startswith("-")]
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    groups, _ = accepted_names(command)
+    plain = _plain_overrides(command, parsed, sweeping, groups)
+    cfg = _compose_for(command, plain, groups)
+    typed = _typed_overrides(overrides, parsed, cfg)
+    if typed != overrides:
+        args = [{o: t for o, t in zip(overrides, typed)}.get(a, a) for a in args]
+        parsed = OverridesParser.create().parse_overrides(typed)
+        plain = _plain_overrides(command, parsed, sweeping, groups)
+        cfg = _compose_for(command, plain, groups)
+    _check_appended_keys(parsed, cfg, groups)
+    problem = override_problem(args, CONF_DIR)
+    if problem:
+        raise CommandError(problem)
+    choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    app = importlib.import_module(f"freeflyer.pipelines.{command}")
+    check = getattr(app, "check_config", None)
+    if check is not None:
+        check(cfg, choices=choices, sweeping=sweeping)
+    return args
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Console entry point ``freeflyer``."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    program = sys.argv[0]
+# ------------------------------------------------------------------------------ errors
+def _omegaconf_line(exc) -> str | None:
+    """One line for an OmegaConf error (an unknown key, a wrong type), naming its key."""
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
+
+    key = getattr(exc, "full_key", None) or ""
+    msg = str(getattr(exc, "msg", None) or exc).splitlines()[0]
+    if isinstance(exc, (ConfigAttributeError, ConfigKeyError)) and ("not in" in msg or "struct" in msg):
+        fields = _schema_fields(exc.parent_node) if getattr(exc, "parent_node", None) is not None else None
+        if not fields and getattr(exc, "parent_node", None) is not None:
+            try:
+                fields = {str(k) for k in exc.parent_node.keys()}
+            except Exception:  # noqa: BLE001
+                fields = None
+        leaf = key.rpartition(".")[2]
+        allowed = f"{_nearest(leaf, fields)}allowed: {', '.join(sorted(fields))}" if fields else "no such key"
+        return f"{key}: unknown key ({allowed})"
+    if isinstance(exc, ValidationError):
+        m = re.match(r"Value '(.*)' of type '(\w+)' could not be converted to (\w+)", msg)
+        if m:
+            want = {"Float": "a number", "Integer": "an integer", "Boolean": "true or false"}.get(m[3], m[3])
+            return f"{key}: must be {want} (got {m[1]!r})"
+        m = re.match(r"Value '(.*)' is not a valid bool", msg)
+        if m:
+            return f"{key}: must be true or false (got {m[1]!r})"
+        m = re.match(r"Invalid value assigned: (\w+) is not a ListConfig", msg)
+        if m:
+            got = {"int": "an integer", "float": "a number", "str": "a string", "bool": "a boolean"}.get(m[1], m[1])
+            return f"{key}: must be a list, e.g. {key}=[1.0,2.0] (got {got})"
+        m = re.match(r"Value (.*) \((\w+)\) is incompatible with type hint '(\w+)'", msg)
+        if m:
+            return f"{key}: entries must be {m[3]} (got {m[1]} of type {m[2]})"
+        return f"{key}: {msg}"
+    return f"{key}: {msg}" if key else None
+
+
+def _hydra_line(exc) -> str:
+    """One line for a Hydra composition / override error."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    text = str(exc)
+    first = text.splitlines()[0] if text else type(exc).__name__
+    m = re.search(r"Could not find '([^']+)/([^'/]+)'", text)
+    if m:
+        group, name = m[1], m[2]
+        options = re.findall(r"^\t(\S+)$", text, flags=re.M)
+        return f"{group}: unknown {group} {name!r} (have {', '.join(options)})"
+    m = re.match(r"Could not override '([^']+)'\. No match in the defaults list", first)
+    if m:
+        return f"{m[1]}: not a setting of this command (no such config group; freeflyer <command> --help lists them)"
+    m = re.match(r"Could not (?:override|append to|delete from) '([^']+)'", first)
+    cause = exc.__cause__ or exc.__context__
+    while cause is not None:
+        if isinstance(cause, OmegaConfBaseException):
+            line = _omegaconf_line(cause)
+            if line:
+                return line
+        cause = cause.__cause__ or cause.__context__
+    if m:
+        return f"{m[1]}: {first}"
+    m = re.match(r"Error merging override (\S+)", first)
+    if m:
+        return f"{m[1]}: cannot be set ({first})"
+    return first
+
+
+def describe_exception(exc: BaseException) -> tuple[int, str]:
+    """(exit status, one line without ``error: ``) for an exception that ended the command."""
+    from hydra.errors import HydraException, OverrideParseException
+    from omegaconf.errors import OmegaConfBaseException
+
+    if isinstance(exc, OverrideParseException):
+        first = str(exc).splitlines()[0]
+        return EXIT_INPUT, f"{getattr(exc, 'override', '') or 'override'}: not a valid override ({first}; " \
+                           "a value with spaces or brackets needs quotes: key='[1, 2]')"
+    if isinstance(exc, OmegaConfBaseException):
+        return EXIT_INPUT, _omegaconf_line(exc) or str(exc).splitlines()[0]
+    if isinstance(exc, HydraException):
+        return EXIT_INPUT, _hydra_line(exc)
+    if isinstance(exc, (UnicodeError, RecursionError)):
+        return EXIT_INPUT, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+    if isinstance(exc, OSError):
+        where = exc.filename if exc.filename is not None else "system"
+        what = exc.strerror or str(exc) or type(exc).__name__
+        hint = {errno.ENOSPC: " (free some disk space, or write elsewhere)", errno.EDQUOT: " (disk quota)",
+                errno.EFBIG: " (a file-size limit, ulimit -f?)", errno.EACCES: " (choose a folder you can write)",
+                errno.EROFS: " (choose a writable folder)"}.get(exc.errno, "")
+        return EXIT_ENVIRONMENT, f"{where}: {what}{hint}"
+    if isinstance(exc, MemoryError):
+        return EXIT_ENVIRONMENT, "memory: out of memory (fewer workers, or a shorter run)"
+    if isinstance(exc, ValueError):
+        text = str(exc).strip()
+        return EXIT_INPUT, text.splitlines()[0] if text else type(exc).__name__
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    return EXIT_INTERNAL, f"internal error: {type(exc).__name__}: {text} (rerun with -v for the traceback)"
+
+
+def _exit_quietly_on_closed_stdout() -> None:
+    """stdout's reader is gone (``freeflyer run --help | head -1``): nothing more can be shown;
+    point stdout at /dev/null so the interpreter's final flush does not raise again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    os._exit(141)  # 128 + SIGPIPE, what a tool killed by the closed pipe reports
+
+
+def _print_error(line: str) -> None:
+    try:
+        print(f"error: {line}", file=sys.stderr, flush=True)
+    except (OSError, ValueError):  # stderr's reader is gone too
+        pass
+
+
+# ------------------------------------------------------------------------------ main
+def _dispatch(argv: list[str], program: str) -> None:
     if argv and argv[0] in _COMPLETION_FLAGS:
         command = _completion_target(argv[1:])
         if command is None:
             return
-    elif argv and argv[0] in SUBCOMMANDS:
+        _complete(command, argv)
+        return
+    if argv and argv[0] in SUBCOMMANDS:
         command = argv.pop(0)
     else:
         asked = bool(argv) and argv[0] in ("-h", "--help")
@@ -73,17 +417,53 @@ def main(argv: list[str] | None = None) -> None:
         else:
             print(f"error: unknown command {argv[0]!r} (have {', '.join(SUBCOMMANDS)}; freeflyer --help)",
                   file=sys.stderr)
-        sys.exit(0 if asked else 2)
-    if not any(a in _COMPLETION_FLAGS for a in argv):
-        problem = app_argv_problem(command, argv)
-        if problem:
-            print(f"error: {problem}", file=sys.stderr)
-            sys.exit(2)
-        # argparse's usage lines then read "freeflyer run ..."; completion keeps the program
-        # itself (Hydra names the command to register after basename(argv[0])).
-        program = f"{os.path.basename(program)} {command}"
-    sys.argv = [program, *argv]
+        sys.exit(0 if asked else EXIT_INPUT)
+    if any(a in _COMPLETION_FLAGS for a in argv):
+        _complete(command, argv)
+        return
+    dry = CHECK_FLAG in argv
+    argv = [a for a in argv if a != CHECK_FLAG]
+    question = any(a in _QUESTION_FLAGS or a.startswith("--info") for a in argv)
+    if not question:
+        argv = check_command(command, argv)
+        if dry:
+            print(f"ok: freeflyer {command} {' '.join(argv)}".rstrip() + " (checked; nothing run)")
+            return
+    # argparse's usage lines then read "freeflyer run ..."
+    sys.argv = [f"{os.path.basename(program)} {command}", *argv]
+    if command in ("run", "paper"):  # the watchdog of every worker watches this process (same host)
+        from freeflyer.pipelines.watchdog import mark_main_process
+
+        mark_main_process()
     importlib.import_module(f"freeflyer.pipelines.{command}").main()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point ``freeflyer``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    program = sys.argv[0]
+    verbose = any(a in _VERBOSE_FLAGS for a in argv[:2])
+    argv = [a for i, a in enumerate(argv) if not (i < 2 and a in _VERBOSE_FLAGS)]
+    show_traceback = verbose or os.environ.get("HYDRA_FULL_ERROR") == "1"
+    # Hydra prints an exception of the app as a traceback block and exits 1; with this set it
+    # re-raises instead, so it ends here as one line (or its traceback, when asked for)
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        _dispatch(argv, program)
+        sys.stdout.flush()
+    except KeyboardInterrupt:
+        _print_error("interrupted (Ctrl-C): complete runs are kept; the same command resumes the rest")
+        sys.exit(EXIT_INTERRUPTED)
+    except BrokenPipeError:
+        _exit_quietly_on_closed_stdout()
+    except SystemExit:
+        raise
+    except BaseException as exc:  # noqa: BLE001 -- the one error path of the command
+        if show_traceback:
+            raise
+        code, line = describe_exception(exc)
+        _print_error(line)
+        sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -23,3 +23,12 @@ def _expose_checkout_plugins() -> None:
 
 
 _expose_checkout_plugins()
+
+
+def _watch_if_worker() -> None:
+    from freeflyer.pipelines.watchdog import watch_if_worker
+
+    watch_if_worker()
+
+
+_watch_if_worker()

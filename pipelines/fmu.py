@@ -15,6 +15,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.fmu.builder import FMUBuildError, build_fmu, model_identifier, parse_version, resolve_robot
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.app_schemas import register_app_schemas
+
+register_app_schemas()
 
 
 def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
@@ -28,6 +31,29 @@ def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
         robot = resolve_robot(robot, source=f"conf/robot ({cfg.robot.name})")
         out = run_dir / f"{model_identifier(robot)}_fmi{version}.fmu"
     return build_fmu(robot, out, version, rtol=cfg.fmu.rtol, atol=cfg.fmu.atol, cc=cfg.fmu.cc)
+
+
+def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> None:
+    """The command's checks before Hydra runs (:func:`freeflyer.cli.check_command`): version,
+    tolerances, output path and compiler; the robot is read (not compiled)."""
+    import math
+
+    from freeflyer.fmu.builder import check_output_path, find_compiler
+
+    parse_version(cfg.fmu.version)
+    for key in ("rtol", "atol"):
+        value = cfg.fmu[key]
+        if not (math.isfinite(value) and 0 < value < 1):
+            raise FMUBuildError(f"fmu.{key}: must be in (0, 1) (got {value})")
+    if cfg.fmu.out is not None:
+        check_output_path(cfg.fmu.out)
+    find_compiler(cfg.fmu.cc)
+    robot = OmegaConf.to_container(cfg.robot, resolve=True)
+    choice = (choices or {}).get("robot")
+    from freeflyer.model.description import parse_robot
+
+    if isinstance(robot, dict):  # a robot given as a file path is read by the build itself
+        parse_robot(robot, source=f"conf/robot/{choice}.yaml" if choice else "robot")
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="fmu")

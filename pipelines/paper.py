@@ -14,6 +14,9 @@ import hydra
 import yaml
 from omegaconf import DictConfig
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.app_schemas import register_app_schemas
+
+register_app_schemas()
 
 SELF_CHECK_LIMITS = {  # what "passes" means, with the reason
     "H_asymmetry": 1e-12,       # round-off of a sum of J^T m J terms
@@ -53,7 +56,7 @@ def _job(overrides: list[str], runs_dir: str) -> tuple[str, str, float]:
     from freeflyer.pipelines.schema import register
     from freeflyer.pipelines.watchdog import watch_parent
 
-    watch_parent()  # the worker ends when the main job is killed
+    watch_parent()  # the worker ends when the main job is killed (already running since _worker_start)
     register()
     t0 = time.perf_counter()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
@@ -92,7 +95,11 @@ def check_settings(cfg: DictConfig) -> Path:
     for name in robots:
         if not (name in known or (str(name).endswith((".yaml", ".yml")) and Path(str(name)).is_file())):
             raise ValueError(f"robots: unknown robot {name!r} (built-ins: {', '.join(known)}; or a robot YAML file)")
-    for key, least in (("workers", 1), ("study_seeds", 0), ("seed", 0)):
+        if name not in known:  # read and checked now, not after the runs folder exists
+            from freeflyer.model.description import load_description
+
+            load_description(str(name))
+    for key, least in (("workers", 1), ("study_seeds", 0), ("fig7_seeds", 0), ("seed", 0)):
         value = cfg[key]
         if key == "workers" and value is None:
             continue
@@ -103,6 +110,12 @@ def check_settings(cfg: DictConfig) -> Path:
     if not isinstance(arms, Sequence) or isinstance(arms, str) or not len(arms) or \
             not all(isinstance(a, int) and not isinstance(a, bool) and a >= 1 for a in arms):
         raise ValueError(f"table1_arms: a list of arm counts >= 1 (got {arms!r})")
+    spatial = cfg.table1_spatial_arms
+    if not isinstance(spatial, Sequence) or isinstance(spatial, str) or not len(spatial) or \
+            not all(isinstance(a, int) and not isinstance(a, bool) and a >= 1 for a in spatial):
+        raise ValueError(f"table1_spatial_arms: a list of arm counts >= 1 (got {list(spatial)!r})")
+    if isinstance(cfg.study, bool) or not str(cfg.study).strip():
+        raise ValueError(f"study: a study name or YAML file (got {cfg.study!r})")
     for key in ("out_dir", "runs_dir"):
         blocker = next((p for p in [Path(str(cfg[key])), *Path(str(cfg[key])).parents] if p.exists()), None)
         if blocker is not None and not blocker.is_dir():
@@ -110,10 +123,41 @@ def check_settings(cfg: DictConfig) -> Path:
     return resolve_study(str(cfg.study))
 
 
+def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> None:
+    """The command's checks before Hydra runs (:func:`freeflyer.cli.check_command`)."""
+    check_settings(cfg)
+
+
+def _worker_start() -> None:
+    """Initializer of the main job's workers: the watchdog from the start (a worker orphaned
+    before its first task stops too), and Ctrl-C left to the main process, which stops them."""
+    import signal
+
+    from freeflyer.pipelines.watchdog import watch_parent
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    watch_parent()
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued runs and kill the running ones at once (Ctrl-C): a run is recorded
+    atomically when it ends, so a killed run leaves nothing and the next start reruns it."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        try:
+            proc.kill()
+        except (OSError, AttributeError):
+            pass
+    for proc in processes:
+        proc.join(timeout=1.0)
+
+
 def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, int]:
     counts: dict[str, int] = {}
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_start)
+    try:
         futures = [pool.submit(_job, o, str(runs_dir)) for o in jobs]
         for k, fut in enumerate(as_completed(futures), 1):
             _, status, _ = fut.result()
@@ -123,6 +167,11 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
             bar = "#" * int(30 * k / len(jobs))
             print(f"\r[{bar:30s}] {k}/{len(jobs)} runs, {elapsed:.0f} s elapsed, ETA {eta:.0f} s",
                   end="", file=sys.stderr, flush=True)
+    except BaseException:  # Ctrl-C (KeyboardInterrupt) or a failure: stop the workers now, not after the queue
+        _stop_pool(pool)
+        print(file=sys.stderr)
+        raise
+    pool.shutdown(wait=True)
     print(file=sys.stderr)
     return counts
 

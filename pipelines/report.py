@@ -15,6 +15,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.report import render_report
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.app_schemas import register_app_schemas
+
+register_app_schemas()
 
 
 def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
@@ -32,6 +35,11 @@ def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
     if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
         raise ValueError(f"gif_frames: an integer >= 2 (got {frames!r})")
     return results, out, frames
+
+
+def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> None:
+    """The command's checks before Hydra runs (:func:`freeflyer.cli.check_command`)."""
+    check_settings(cfg)
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")

@@ -46,8 +46,75 @@ def _log_path() -> str | None:
         return None
 
 
+def objective_columns() -> list[str]:
+    """The run-table columns ``objective.metric`` may name: the numeric metrics of a record."""
+    import pyarrow as pa
+
+    return [name for name, kind, _ in records._METRICS if pa.types.is_floating(kind) or pa.types.is_integer(kind)]
+
+
+def check_objective(cfg: DictConfig) -> None:
+    metric = cfg.objective.metric
+    columns = objective_columns()
+    if metric not in columns:
+        raise ValueError(f"objective.metric: {metric!r} is not a numeric run-table column (have {', '.join(columns)})")
+
+
+def robot_source(choices: dict | None, cfg: DictConfig) -> str:
+    """How error messages name the robot: the file of the ``robot`` config group choice
+    (``conf/robot/<choice>.yaml``), not the ``name`` inside it."""
+    choice = (choices or {}).get("robot")
+    if choice:
+        return f"conf/robot/{choice}.yaml"
+    return f"conf/robot ({cfg.robot.get('name', '?')})"
+
+
+def _seed_problem(cfg: DictConfig) -> None:
+    seed = cfg.uncertainty.seed
+    if not 0 <= seed < 2**32:  # numpy's SeedSequence range for one word; a larger one is a typo
+        raise ValueError(f"uncertainty.seed: an integer in [0, 2^32) (got {seed})")
+
+
+def check_config(cfg: DictConfig, *, choices: dict | None = None, sweeping: bool = False) -> None:
+    """Every check of a run's settings that needs no simulation and no compiled model, before
+    Hydra creates any folder (:func:`freeflyer.cli.check_command`): the objective, and for a single
+    run the robot description (read, not compiled), the robot-scenario fit, every value's range and
+    the FMU. One-line ValueError naming the key or file. A sweep's jobs are checked by the sweeper
+    (a job with a bad value is recorded ``failed`` and the others run)."""
+    from freeflyer.model.description import parse_robot
+    from freeflyer.scenarios.maneuver import validate_settings
+
+    check_objective(cfg)
+    if sweeping:
+        return
+    _seed_problem(cfg)
+    try:
+        plain = OmegaConf.to_container(cfg, resolve=True)
+    except Exception as exc:  # noqa: BLE001 -- an interpolation that does not resolve
+        raise ValueError(f"config: {type(exc).__name__}: {exc}".splitlines()[0]) from None
+    robot = plain.get("robot")
+    if not isinstance(robot, dict):
+        return  # a robot named by a path: read and checked by the run itself
+    desc = parse_robot(robot, source=robot_source(choices, cfg))
+    n_outputs = (3 if desc.planar else 6) + desc.n_joints
+    sc = plain.get("scenario") or {}
+    if sc.get("robot") not in (None, desc.name):  # first: a scenario of another robot has other vector lengths
+        raise ValueError(f"scenario.robot: scenario {sc.get('name')!r} needs robot {sc.get('robot')!r}, "
+                         f"got robot {desc.name!r} (robot={sc.get('robot')}, or another scenario)")
+    validate_settings(plain, n_outputs, desc.n_joints, desc.planar)
+    fmu = plain["sim"].get("fmu")
+    if fmu:
+        from freeflyer.scenarios.maneuver import fmu_robot_name
+
+        made_for = fmu_robot_name(fmu)
+        ident = "freeflyer_" + "".join(ch if ch.isalnum() else "_" for ch in desc.name)
+        if made_for is not None and made_for != ident:
+            raise ValueError(f"sim.fmu={fmu}: an FMU of model {made_for!r}, not of this run's robot {desc.name!r} "
+                             f"(expected {ident}; build it with freeflyer fmu robot=...)")
+
+
 def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None,
-            plain: dict | None = None) -> dict:
+            plain: dict | None = None, source: str | None = None) -> dict:
     """Run one maneuver and record it under ``root``; returns the run's info (status, message,
     record path, run-table row). A ValueError (bad settings) propagates; the caller decides how
     to record it. ``plain``: ``cfg`` resolved, when the caller has it."""
@@ -60,7 +127,7 @@ def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None =
         from freeflyer.fmu.builder import cached_fmu
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
-    frame, info = run_maneuver(plain, robot_source=f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
+    frame, info = run_maneuver(plain, robot_source=source or robot_source(None, cfg), fmu_path=fmu_path)
     record, row = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
                                     wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
     return {**info, "record": record, "row": row}
@@ -76,7 +143,8 @@ def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str
     return {"status": status, "message": message, "record": record}
 
 
-def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: str | None = None) -> dict:
+def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: str | None = None,
+            source: str | None = None) -> dict:
     """One run of a sweep (or a single run) recorded under the results folder ``root``.
 
     Sweeping, a complete run is skipped (``skipped`` True, its recorded status kept). Bad settings
@@ -92,22 +160,38 @@ def run_job(cfg: DictConfig, root, *, sweeping: bool, overrides=(), log_path: st
         if not sweeping:
             raise ValueError(message) from None
         return record_failure(None, root, "failed", message, overrides=overrides, log_path=log_path, t0=t0)
+    claim = None
     if sweeping:
         status, _ = records.record_state(root, plain, retry_failed=bool(cfg.get("retry_failed", False)))
+        rec_path, _ = records.record_paths(root, plain, records.run_id(plain))
         if status is not None:
-            rec_path, _ = records.record_paths(root, plain, records.run_id(plain))
             return {"status": status, "message": "complete", "record": rec_path, "skipped": True}
+        from freeflyer.results.claims import claim_run
+
+        claim = claim_run(rec_path)
+        if claim is None:  # an identical sweep running now has this run: it records it
+            return {"status": "claimed", "message": "running in another process", "record": rec_path,
+                    "skipped": True}
     try:
-        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0, plain=plain)
+        return execute(cfg, root, overrides=overrides, log_path=log_path, t0=t0, plain=plain, source=source)
     except ValueError:
         if not sweeping:  # a single run refused: its one line and exit status say it, nothing is written
             raise
         return record_failure(cfg, root, "failed", str(sys.exc_info()[1]), overrides=overrides, log_path=log_path,
                               t0=t0)
+    except OSError:
+        if not sweeping:  # the machine (full disk, unwritable folder): the command's one line, exit 3
+            raise
+        traceback.print_exc()
+        return record_failure(cfg, root, "error", f"{type(sys.exc_info()[1]).__name__}: {sys.exc_info()[1]}",
+                              overrides=overrides, log_path=log_path, t0=t0)
     except Exception as exc:  # noqa: BLE001 -- a crash is recorded (retried next time), the sweep goes on
         traceback.print_exc()
         return record_failure(cfg, root, "error", f"{type(exc).__name__}: {exc}", overrides=overrides,
                               log_path=log_path, t0=t0)
+    finally:
+        if claim is not None:
+            claim.release()
 
 
 def objective(info: dict, metric: str) -> float:
@@ -146,15 +230,18 @@ def main(cfg: DictConfig) -> float | None:
     root = Path(hc.sweep.dir if sweeping else hc.run.dir)
     overrides = [o for o in hc.overrides.task]
     try:
-        info = run_job(cfg, root, sweeping=sweeping, overrides=overrides, log_path=_log_path())
+        info = run_job(cfg, root, sweeping=sweeping, overrides=overrides, log_path=_log_path(),
+                       source=robot_source(dict(hc.runtime.choices), cfg))
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         _discard_empty_run_dir(root)
         sys.exit(2)
     if sweeping:
+        if info["status"] == "claimed":  # another sweep runs it now: no objective here
+            return None
         return objective(info, str(cfg.objective.metric))
     print(f"{info['status']}: {info['record']} {info['message']}".rstrip())
-    if info["status"] != "ok":
+    if info["status"] != "ok":  # missed, diverged, failed, error, timeout: the run did not do its task
         sys.exit(1)
     return None
 

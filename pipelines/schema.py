@@ -65,7 +65,7 @@ class ScenarioConf:
     target_dv_time: Optional[float] = None   # s: the target's velocity changes by target_dv (replanning test)
     target_dv: Optional[list[float]] = None  # m/s, inertial, applied at target_dv_time (2 planar, 3 spatial)
     # kind = joint_motion (U&Y A1, A2)
-    waypoints_deg: Optional[list[list[float]]] = None
+    waypoints_deg: Optional[list[Any]] = None   # lists of joint angles (deg); Any: OmegaConf refuses ints in nested float lists; checked by validate_settings
     segment_durations: Optional[list[float]] = None
     # kind = line (U&Y B, C1, C2)
     initial_joints_deg: Optional[list[float]] = None

@@ -216,7 +216,11 @@ def finish(plans: Sequence[JobPlan], root: Path, outcomes: dict[int, tuple]) -> 
     """After the launcher: record launched runs that left no record (``outcomes``: plan index ->
     (exception or None, log path)), then :func:`summarize`."""
     recorded = _recorded(root)
-    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and p.run not in recorded]
+    from freeflyer.results.claims import held_by_live_process
+
+    # a run an identical concurrent sweep is running (its claim) is that sweep's to record
+    missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and p.run not in recorded
+               and not (p.record is not None and held_by_live_process(p.record))]
     for i, plan in missing:
         _record_unfinished(root, plan, *outcomes[i])
     return summarize(plans, root, _recorded(root) if missing else recorded)

@@ -196,16 +196,20 @@ class _Reader:
             self.fail(full, f"must be >= 0 (got {value:g})")
         return value
 
-    def vector(self, data, key, path, size=3, default=...) -> np.ndarray:
+    def vector(self, data, key, path, size=3, default=..., planar_xy=False) -> np.ndarray:
+        """A vector of exactly ``size`` numbers; ``planar_xy``: a position of a planar robot,
+        which may also be given as its 2 in-plane coordinates (z = 0, the plane of motion).
+        Nothing else is padded: ``r0: [x, y]`` on a spatial robot is refused."""
         value = self.get(data, key, path, default)
         full = _join(path, key)
         arr = _as_float_array(value)
+        want = f"{size} numbers" + (" (or x, y: 2 for a planar robot)" if planar_xy else "")
         if arr is None:
-            self.fail(full, f"must be a list of {size} numbers (got {value!r})")
-        if arr.shape == (2,) and size == 3:
+            self.fail(full, f"must be a list of {want} (got {value!r})")
+        if planar_xy and arr.shape == (2,):
             arr = np.append(arr, 0.0)
         if arr.shape != (size,):
-            self.fail(full, f"must be a list of {size} numbers (got {value!r})")
+            self.fail(full, f"must be a list of {want} (got {value!r})")
         if not np.all(np.isfinite(arr)):
             self.fail(full, f"must be finite (got {value!r})")
         return arr
@@ -236,8 +240,9 @@ class _Reader:
             self.fail(full, "inertia tensor is not symmetric")
         tensor = 0.5 * (tensor + tensor.T)
         moments = np.linalg.eigvalsh(tensor)
-        if moments[0] <= 0:
-            self.fail(full, f"inertia tensor is not positive definite (principal moments {moments.tolist()})")
+        if not moments[0] > _INERTIA_REL_TOL * scale:  # zero (to round-off) as well as negative: a body has volume
+            self.fail(full, f"inertia tensor is not positive definite (principal moments {moments.tolist()}; "
+                            "each must be > 0)")
         a, b, c = moments
         if a + b < c * (1 - 1e-12):
             self.fail(full, f"principal moments {moments.tolist()} violate the triangle inequality")
@@ -304,7 +309,7 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
         apath = f"appendages[{a}]"
         rd.known_keys(app, "appendage", apath)
         app_name = rd.text(app, "name", apath)
-        r0 = rd.vector(app, "r0", apath)
+        r0 = rd.vector(app, "r0", apath, planar_xy=planar)
         mount_rpy = np.deg2rad(rd.vector(app, "mount_rpy_deg", apath, default=[0.0, 0.0, 0.0]))
         if planar and (abs(r0[2]) > 0 or abs(mount_rpy[0]) > 0 or abs(mount_rpy[1]) > 0):
             rd.fail(f"{apath}.r0", "planar robot: mount must lie in the x-y plane with yaw only")
@@ -329,8 +334,8 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
             twist = math.radians(rd.number(ld, "twist_deg", lpath, default=0.0))
             if planar and (abs(axis[2] - 1.0) > 1e-12 or twist != 0.0):
                 rd.fail(f"{lpath}.axis", "planar robot: joint axes must be +z with zero twist")
-            lvec = rd.vector(ld, "l", lpath)
-            rvec = rd.vector(ld, "r", lpath)
+            lvec = rd.vector(ld, "l", lpath, planar_xy=planar)
+            rvec = rd.vector(ld, "r", lpath, planar_xy=planar)
             if planar and (lvec[2] != 0.0 or rvec[2] != 0.0):
                 rd.fail(f"{lpath}.l", "planar robot: link vectors must lie in the x-y plane")
             links.append(Link(
@@ -358,7 +363,7 @@ def parse_robot(data: Mapping[str, Any], source: str = "<dict>") -> RobotDescrip
         home_att = np.array([0.0, 0.0, theta0])
     else:
         home_att = np.deg2rad(rd.vector(home, "attitude_rpy_deg", "home", default=[0.0, 0.0, 0.0]))
-    home_cm = rd.vector(home, "cm_position", "home", default=[0.0, 0.0, 0.0])
+    home_cm = rd.vector(home, "cm_position", "home", default=[0.0, 0.0, 0.0], planar_xy=planar)
     if planar and home_cm[2] != 0.0:
         rd.fail("home.cm_position", "planar robot: z must be 0")
     return RobotDescription(name, planar, spacecraft, tuple(appendages), home_att, home_cm, source, data)
@@ -384,17 +389,65 @@ def _limits(rd: _Reader, data, key, path, planar, planar_size) -> np.ndarray:
     return arr
 
 
-def load_description(path: str | Path) -> RobotDescription:
-    """Read and validate a robot YAML file."""
+def _unique_key_loader():
+    """A safe YAML loader that refuses a key given twice in one mapping (PyYAML keeps the last
+    silently: a robot file with two ``mass:`` lines would run the second)."""
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    duplicate = key in seen
+                except TypeError:  # an unhashable key: PyYAML's own error follows
+                    duplicate = False
+                if duplicate:
+                    mark = key_node.start_mark
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r} at line {mark.line + 1}, column {mark.column + 1}", mark)
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    return UniqueKeyLoader
+
+
+def yaml_problem(exc) -> str:
+    """One line for a PyYAML error: what is wrong and where (line and column, 1-based)."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    if "duplicate key" in problem:
+        where = ""
+    return f"{where}{problem}"
+
+
+def read_yaml(path: str | Path, what: str = "file"):
+    """The YAML document in ``path`` (keys unique); one-line ValueError naming the file when it
+    cannot be read, is not text, or is not valid YAML (with line and column)."""
     import yaml
 
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a {what}")
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
-        raise ValueError(f"{path}: cannot read robot file ({exc.strerror})") from None
+        raise ValueError(f"{path}: cannot read {what} ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if text is None or "\x00" in text:
+        raise ValueError(f"{path}: not a YAML {what} (binary data, not UTF-8 text)")
+    try:
+        return yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 -- a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        raise ValueError(f"{path}: not valid YAML ({yaml_problem(exc)})") from None
+
+
+def load_description(path: str | Path) -> RobotDescription:
+    """Read and validate a robot YAML file; every error is one line naming ``path``."""
+    data = read_yaml(path, "robot file")
     return parse_robot(data, source=str(path))

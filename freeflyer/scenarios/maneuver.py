@@ -48,10 +48,10 @@ def _numbers(value, key, size=None, what="numbers"):
 
 
 def _positive(value, key, allow_zero=False):
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    bad = arr < 0 if allow_zero else arr <= 0
-    if not np.all(np.isfinite(arr)) or np.any(bad):
-        raise ValueError(f"{key}: must be {'>= 0' if allow_zero else '> 0'} (got {value})")
+    arr = None if isinstance(value, (str, bytes, bool)) else np.atleast_1d(np.asarray(value, dtype=float))
+    bad = None if arr is None else (arr < 0 if allow_zero else arr <= 0)
+    if arr is None or not np.all(np.isfinite(arr)) or np.any(bad):
+        raise ValueError(f"{key}: must be finite and {'>= 0' if allow_zero else '> 0'} (got {value})")
     return arr
 
 
@@ -161,19 +161,39 @@ def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any]) -> None:
 
 
 def _check_fmu_file(path) -> None:
-    """sim.fmu names an FMU: a readable zip archive holding modelDescription.xml."""
+    """sim.fmu names an FMU: a readable zip archive holding a well-formed modelDescription.xml."""
+    fmu_robot_name(path)
+
+
+def fmu_robot_name(path) -> str | None:
+    """The co-simulation ``modelIdentifier`` of the FMU at ``path`` (``freeflyer_<robot>`` for the
+    FMUs freeflyer builds; None when it declares none); one-line ValueError when ``path`` is not
+    a readable FMU (missing, a directory, not a zip, no or garbage modelDescription.xml)."""
     import zipfile
+    import xml.etree.ElementTree as ET
     from pathlib import Path
 
     p = Path(str(path)).expanduser()
+    if p.is_dir():
+        raise ValueError(f"sim.fmu={path}: is a directory, not an .fmu file")
     if not p.is_file():
         raise ValueError(f"sim.fmu={path}: no such file (give a .fmu, or leave sim.fmu null to build the robot's FMU)")
     try:
         with zipfile.ZipFile(p) as z:
             if "modelDescription.xml" not in z.namelist():
                 raise ValueError(f"sim.fmu={path}: not an FMU (the archive has no modelDescription.xml)")
+            xml = z.read("modelDescription.xml")
     except (zipfile.BadZipFile, OSError) as exc:
         raise ValueError(f"sim.fmu={path}: not an FMU (not a zip archive: {exc})") from None
+    try:
+        root = ET.fromstring(xml)
+    except ET.ParseError as exc:
+        raise ValueError(f"sim.fmu={path}: not an FMU (modelDescription.xml is not valid XML: {exc})") from None
+    cosim = root.find("CoSimulation")
+    if root.tag != "fmiModelDescription" or cosim is None:
+        raise ValueError(f"sim.fmu={path}: not a co-simulation FMU (modelDescription.xml has no "
+                         "fmiModelDescription/CoSimulation)")
+    return cosim.get("modelIdentifier")
 
 
 def _validate_scenario(sc: Mapping[str, Any], n_joints: int, planar: bool) -> None:
@@ -185,6 +205,11 @@ def _validate_scenario(sc: Mapping[str, Any], n_joints: int, planar: bool) -> No
         _numbers(sc["v_obj0"], "scenario.v_obj0", dim, "velocity components (m/s)")
         _numbers(sc["v0"], "scenario.v0", dim, "velocity components (m/s)")
         _numbers(sc.get("omega0", 0.0), "scenario.omega0", 1 if planar else None, "rate (rad/s)")
+        if sc.get("target_omega") is not None:
+            if planar:
+                raise ValueError("scenario.target_omega: a tumbling target is a spatial capture's "
+                                 f"(robot is planar; got {sc['target_omega']!r})")
+            _numbers(sc["target_omega"], "scenario.target_omega", 3, "rate components (rad/s, inertial)")
         if sc.get("target_dv") is not None:
             _numbers(sc["target_dv"], "scenario.target_dv", dim, "velocity components (m/s)")
         if sc.get("target_dv_time") is not None:
