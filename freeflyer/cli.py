@@ -52,8 +52,9 @@ class CommandError(ValueError):
 
 def _usage() -> str:
     lines = [f"  {name:7s} {what}" for name, what in SUBCOMMANDS.items()]
-    return ("usage: freeflyer [-v] <command> [--check] [overrides] (--help after a command: its options; "
-            "eval \"$(freeflyer run -sc install=bash)\": tab completion)\n" + "\n".join(lines))
+    return ("usage: freeflyer <command> [--check] [overrides] (--help after a command: its options; --check: "
+            "validate only, run nothing; -v: tracebacks; eval \"$(freeflyer run -sc install=bash)\": tab completion)\n"
+            + "\n".join(lines))
 
 
 # ------------------------------------------------------------------------------ completion
@@ -260,6 +261,9 @@ def check_command(command: str, args: list[str]) -> list[str]:
     from freeflyer.pipelines.overrides import override_problem
 
     sweeping = any(a in _SWEEP_FLAGS for a in args)
+    problem = override_problem(args, CONF_DIR)  # group choices (null, unknown, empty file), output folders
+    if problem:
+        raise CommandError(problem)
     overrides = [a for a in args if not a.startswith("-")]
     parsed = OverridesParser.create().parse_overrides(overrides)
     groups, _ = accepted_names(command)
@@ -272,9 +276,6 @@ def check_command(command: str, args: list[str]) -> list[str]:
         plain = _plain_overrides(command, parsed, sweeping, groups)
         cfg = _compose_for(command, plain, groups)
     _check_appended_keys(parsed, cfg, groups)
-    problem = override_problem(args, CONF_DIR)
-    if problem:
-        raise CommandError(problem)
     choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
     with open_dict(cfg):
         del cfg["hydra"]
@@ -444,10 +445,21 @@ def main(argv: list[str] | None = None) -> None:
     program = sys.argv[0]
     verbose = any(a in _VERBOSE_FLAGS for a in argv[:2])
     argv = [a for i, a in enumerate(argv) if not (i < 2 and a in _VERBOSE_FLAGS)]
-    show_traceback = verbose or os.environ.get("HYDRA_FULL_ERROR") == "1"
+    asked_full = os.environ.get("HYDRA_FULL_ERROR")
+    show_traceback = verbose or asked_full == "1"
     # Hydra prints an exception of the app as a traceback block and exits 1; with this set it
     # re-raises instead, so it ends here as one line (or its traceback, when asked for)
     os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        _main(argv, program, show_traceback)
+    finally:  # in-process callers (tests) keep their environment
+        if asked_full is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = asked_full
+
+
+def _main(argv: list[str], program: str, show_traceback: bool) -> None:
     try:
         _dispatch(argv, program)
         sys.stdout.flush()

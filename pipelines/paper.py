@@ -136,7 +136,7 @@ def _worker_start() -> None:
     from freeflyer.pipelines.watchdog import watch_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    watch_parent()
+    watch_parent(kernel_signal=True)  # the pool spawns its workers from this main thread
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:

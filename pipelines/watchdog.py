@@ -87,7 +87,27 @@ def _watch(parent_pid: int, main: tuple[int, str] | None, poll_s: float) -> None
         time.sleep(poll_s)
 
 
-def watch_parent(poll_s: float = POLL_S) -> bool:
+def _kernel_kills_me_with(parent_pid: int) -> None:
+    """Linux: ask the kernel for SIGKILL when the parent ends (``PR_SET_PDEATHSIG``). Immediate
+    even while this worker's main thread holds the GIL in a long computation (the watchdog thread
+    then waits for it: seconds on a loaded machine). The signal follows the parent *thread* that
+    spawned the worker, so this is asked only by pools that spawn from the main thread (the main
+    job's ProcessPoolExecutor); joblib/loky spawn from short-lived threads and keep the thread."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the parent ended before the request: orphaned already
+        _stop(f"the sweep's main process {parent_pid} is gone")
+
+
+def watch_parent(poll_s: float = POLL_S, *, kernel_signal: bool = False) -> bool:
     """Start the watchdog in this process (once; later calls do nothing). Returns True when a
     watchdog runs after the call. A worker of a marked main process (:func:`mark_main_process`)
     that is already orphaned -- its main process gone -- stops at once; an unmarked process whose
@@ -100,6 +120,8 @@ def watch_parent(poll_s: float = POLL_S) -> bool:
         _stop(f"the sweep's main process {main[0]} is gone")
     if parent == 1 and main is None:
         return False
+    if kernel_signal and main is not None and parent == main[0]:
+        _kernel_kills_me_with(parent)
     threading.Thread(target=_watch, args=(parent, main, poll_s), name=_THREAD_NAME, daemon=True).start()
     return True
 

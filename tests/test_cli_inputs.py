@@ -86,7 +86,7 @@ def test_report_and_paper_arguments(tmp_path, capsys, monkeypatch):
     (tmp_path / "res").mkdir()
     cases = [
         (["report", f"results={tmp_path / 'res'}", f"out={tmp_path / 'o'}", "gif_frames=abc"],
-         "error: gif_frames: an integer >= 2 (got 'abc')"),
+         "error: gif_frames: must be an integer (got 'abc')"),  # the schema's type check
         (["report", f"results={tmp_path / 'res'}", f"out={afile}"],
          f"error: out={afile}: {afile} is a file; give a folder for the report"),
         (["paper", "robots=[nope]", f"out_dir={tmp_path / 'p'}", f"runs_dir={tmp_path / 'p/runs'}"],

@@ -50,8 +50,11 @@ def _numbers(value, key, size=None, what="numbers"):
 def _positive(value, key, allow_zero=False):
     arr = None if isinstance(value, (str, bytes, bool)) else np.atleast_1d(np.asarray(value, dtype=float))
     bad = None if arr is None else (arr < 0 if allow_zero else arr <= 0)
-    if arr is None or not np.all(np.isfinite(arr)) or np.any(bad):
-        raise ValueError(f"{key}: must be finite and {'>= 0' if allow_zero else '> 0'} (got {value})")
+    bound = '>= 0' if allow_zero else '> 0'
+    if arr is None or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{key}: must be a finite number {bound} (got {value})")
+    if np.any(bad):
+        raise ValueError(f"{key}: must be {bound} (got {value})")
     return arr
 
 
@@ -359,12 +362,46 @@ def task_tolerances(cfg: Mapping[str, Any], plant, capture_arms=CaptureSettings.
     return {}
 
 
+# The scenario kinds whose task ends at scenario.t_f (the capture's arrival at the grasp points,
+# the end of the line, the final attitude of the slew); joint_motion prescribes joints only.
+TASK_KINDS = ("capture", "line", "slew")
+
+
+def unfinished_task(cfg: Mapping[str, Any], frame: pd.DataFrame, info: Mapping[str, Any]) -> str | None:
+    """Why a run of a task scenario did not finish its task, or None.
+
+    The run's last sample must reach ``scenario.t_f`` (within half an output interval, the
+    sampling's resolution), and a capture must have entered its capture phase (an arm's
+    ``capture_start``) by its end; ``sim.t_final=2`` on pm_capture ends in the chase."""
+    sc = cfg["scenario"]
+    if sc.get("kind") not in TASK_KINDS or frame.empty or "t" not in frame:
+        return None
+    t_end = float(frame["t"].iloc[-1])
+    t_f = float(sc["t_f"])
+    half_sample = 0.5 / float(cfg["sim"]["output_rate"])
+    if sc["kind"] == "capture":
+        started = [t for t in (info.get("capture_start") or {}).values() if t <= t_end + half_sample]
+        if not started:
+            first = min((info.get("capture_start") or {}).values(), default=None)
+            when = f"at t = {first:.3f} s" if first is not None else "never (no arm reaches its grasp point)"
+            return (f"task not started: the run ended at t = {t_end:.3f} s in the chase; the capture phase "
+                    f"starts {when} (sim.t_final too short?)")
+    if t_end < t_f - half_sample:
+        return (f"task not finished: the run ended at t = {t_end:.3f} s, before the {sc['kind']} ends at "
+                f"scenario.t_f = {t_f:g} s (sim.t_final too short?)")
+    return None
+
+
 def _with_task_outcome(info: dict[str, Any], frame: pd.DataFrame, cfg: Mapping[str, Any], plant,
                        scenario=None) -> dict[str, Any]:
     """Status ``missed`` (with the final errors in the message) for an ``ok`` run whose final
-    task errors exceed :func:`task_tolerances`."""
+    task errors exceed :func:`task_tolerances`, or -- capture, line, slew -- that ended before
+    its task did (:func:`unfinished_task`): a capture that never happened is not a success."""
     if info["status"] != "ok" or frame.empty:
         return info
+    unfinished = unfinished_task(cfg, frame, info)
+    if unfinished:
+        return {**info, "status": "missed", "message": unfinished}
     misses = []
     settings = getattr(scenario, "s", None)
     arms = getattr(settings, "capture_arms", CaptureSettings.capture_arms)
