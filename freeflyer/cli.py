@@ -433,9 +433,10 @@ def _dispatch(argv: list[str], program: str) -> None:
     # argparse's usage lines then read "freeflyer run ..."
     sys.argv = [f"{os.path.basename(program)} {command}", *argv]
     if command in ("run", "paper"):  # the watchdog of every worker watches this process (same host)
-        from freeflyer.pipelines.watchdog import mark_main_process
+        from freeflyer.pipelines.watchdog import mark_main_process, watch_loky_workers
 
         mark_main_process()
+        watch_loky_workers()
     importlib.import_module(f"freeflyer.pipelines.{command}").main()
 
 

@@ -131,3 +131,59 @@ def watch_if_worker() -> None:
     process (a loky or Submitit-local worker unpickling its first task); nothing elsewhere."""
     if _main_process() is not None:
         watch_parent()
+
+
+# What a loky worker runs first (``exec``, nothing imported beyond the standard library): stop at
+# once when already orphaned, else a daemon thread that stops the worker when its parent changes.
+_EARLY_WATCH_SOURCE = """
+import os, sys, threading, time
+
+def _stop():
+    try:
+        print(f"worker {os.getpid()}: the sweep's main process {MAIN} is gone; stopping", file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
+    os._exit(3)
+
+def _watch():
+    while True:
+        if os.getppid() != MAIN:
+            _stop()
+        time.sleep(POLL_S)
+
+if os.getppid() != MAIN:
+    _stop()
+threading.Thread(target=_watch, name="freeflyer-parent-watchdog", daemon=True).start()
+"""
+
+
+def start_in_worker() -> None:
+    """A pool's worker initializer: the watchdog from the worker's first moment (module-level,
+    so a pool can pickle it by reference)."""
+    watch_parent()
+
+
+def watch_loky_workers() -> None:
+    """Give the joblib/loky workers of this process's sweeps :func:`start_in_worker` as their
+    initializer, so they are watched before their first task (a worker whose sweep is killed
+    while it waits for a task would otherwise idle until loky's 300 s timeout). Hydra's joblib
+    launcher asks joblib for the backend by its name ``loky``: the name is registered here to
+    a LokyBackend that adds the initializer and is otherwise the same."""
+    try:
+        from joblib import parallel
+        from joblib._parallel_backends import LokyBackend
+    except ImportError:
+        return
+
+    main = os.getpid()
+
+    class WatchedLokyBackend(LokyBackend):
+        def configure(self, *args, **kwargs):
+            # exec of a few lines, not start_in_worker: unpickling that would import freeflyer
+            # (pandas, pyarrow, casadi: seconds on a loaded machine) before the watch begins
+            kwargs.setdefault("initializer", exec)
+            kwargs.setdefault("initargs", (_EARLY_WATCH_SOURCE, {"MAIN": main, "POLL_S": POLL_S}))
+            return super().configure(*args, **kwargs)
+
+    if getattr(parallel.BACKENDS.get("loky"), "__name__", "") != "WatchedLokyBackend":
+        parallel.register_parallel_backend("loky", WatchedLokyBackend)
