@@ -16,6 +16,7 @@ of its class (:data:`EXIT_CODES`); ``-v`` (or ``HYDRA_FULL_ERROR=1``) shows the 
 """
 from __future__ import annotations
 
+import contextlib
 import errno
 import importlib
 import os
@@ -79,19 +80,29 @@ def _completion_target(argv: list[str]) -> str | None:
     return "run"  # any app installs the same script: it registers the `freeflyer` command
 
 
+def command_groups(command: str) -> set[str]:
+    """The config groups of ``command``: those of its config's defaults list (read from
+    ``conf/<command>.yaml``, no composition), and for ``run`` the ``+experiment=`` style groups."""
+    from pathlib import Path
+
+    import yaml
+
+    from freeflyer.pipelines import CONF_DIR
+
+    defaults = (yaml.safe_load((Path(CONF_DIR) / f"{command}.yaml").read_text()) or {}).get("defaults") or []
+    groups = {next(iter(d)) for d in defaults if isinstance(d, dict)}
+    groups = {g.lstrip("/") for g in groups if not g.startswith("override") and not g.startswith("hydra")}
+    if command == "run":
+        groups |= {"experiment", "hparams_search"}
+    return groups
+
+
 def accepted_names(command: str) -> tuple[set[str], set[str]]:
     """(config groups, top-level keys) that ``command`` accepts on its command line: the
     groups of its defaults list (``robot``, ``controller``, ...; ``+experiment`` style groups
     for ``run``) and its config's keys. Tab completion offers only these."""
-    from omegaconf import OmegaConf
-
     cfg = _compose(command, [])
-    choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
-    groups = {g for g in choices if not g.startswith("hydra/")}
-    if command == "run":
-        groups |= {"experiment", "hparams_search"}
-    keys = {k for k in cfg if k != "hydra"}
-    return groups, keys
+    return command_groups(command), {k for k in cfg if k != "hydra"}
 
 
 def _accepted_candidate(word: str, groups: set[str], keys: set[str]) -> bool:
@@ -266,7 +277,12 @@ def check_command(command: str, args: list[str]) -> list[str]:
         raise CommandError(problem)
     overrides = [a for a in args if not a.startswith("-")]
     parsed = OverridesParser.create().parse_overrides(overrides)
-    groups, _ = accepted_names(command)
+    if not sweeping:
+        swept = next((ov for ov in parsed if ov.is_sweep_override()), None)
+        if swept is not None:
+            raise CommandError(f"{swept.key_or_group}: {swept.input_line.split('=', 1)[1]} is a sweep of several "
+                               f"values; add -m (--multirun) to run each, or give one value")
+    groups = command_groups(command)
     plain = _plain_overrides(command, parsed, sweeping, groups)
     cfg = _compose_for(command, plain, groups)
     typed = _typed_overrides(overrides, parsed, cfg)
@@ -352,8 +368,29 @@ def _hydra_line(exc) -> str:
     return first
 
 
-def describe_exception(exc: BaseException) -> tuple[int, str]:
-    """(exit status, one line without ``error: ``) for an exception that ended the command."""
+_VERBOSE_ENV = "FREEFLYER_TRACEBACK"  # set by -v for the apps (and HYDRA_FULL_ERROR=1 by the user)
+
+
+@contextlib.contextmanager
+def one_line_errors(where: str | None = None):
+    """Around an app's task: an exception ends the command as :func:`describe_exception`'s one
+    line and exit status (Hydra would print "Error executing job ..." and a traceback), or
+    propagates with ``-v``. ``where``: the folder named when an OS error names no file."""
+    try:
+        yield
+    except (SystemExit, KeyboardInterrupt):
+        raise
+    except Exception as exc:  # noqa: BLE001 -- the one error path of the command
+        if os.environ.get(_VERBOSE_ENV) == "1":
+            raise
+        code, line = describe_exception(exc, where)
+        _print_error(line)
+        sys.exit(code)
+
+
+def describe_exception(exc: BaseException, where: str | None = None) -> tuple[int, str]:
+    """(exit status, one line without ``error: ``) for an exception that ended the command;
+    ``where`` names the file or folder of an OS error that names none (pyarrow's)."""
     from hydra.errors import HydraException, OverrideParseException
     from omegaconf.errors import OmegaConfBaseException
 
@@ -368,11 +405,15 @@ def describe_exception(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, (UnicodeError, RecursionError)):
         return EXIT_INPUT, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
     if isinstance(exc, OSError):
-        where = exc.filename if exc.filename is not None else "system"
-        what = exc.strerror or str(exc) or type(exc).__name__
+        number = exc.errno
+        if number is None:  # pyarrow: "Error writing bytes to file. Detail: [errno 27] File too large"
+            m = re.search(r"\[errno (\d+)\]", str(exc))
+            number = int(m[1]) if m else None
+        where = exc.filename if exc.filename is not None else (where or "system")
+        what = exc.strerror or (os.strerror(number) if number else "") or str(exc).splitlines()[0] or type(exc).__name__
         hint = {errno.ENOSPC: " (free some disk space, or write elsewhere)", errno.EDQUOT: " (disk quota)",
                 errno.EFBIG: " (a file-size limit, ulimit -f?)", errno.EACCES: " (choose a folder you can write)",
-                errno.EROFS: " (choose a writable folder)"}.get(exc.errno, "")
+                errno.EROFS: " (choose a writable folder)"}.get(number, "")
         return EXIT_ENVIRONMENT, f"{where}: {what}{hint}"
     if isinstance(exc, MemoryError):
         return EXIT_ENVIRONMENT, "memory: out of memory (fewer workers, or a shorter run)"
@@ -448,12 +489,16 @@ def main(argv: list[str] | None = None) -> None:
     argv = [a for i, a in enumerate(argv) if not (i < 2 and a in _VERBOSE_FLAGS)]
     asked_full = os.environ.get("HYDRA_FULL_ERROR")
     show_traceback = verbose or asked_full == "1"
+    if show_traceback:
+        os.environ[_VERBOSE_ENV] = "1"
     # Hydra prints an exception of the app as a traceback block and exits 1; with this set it
     # re-raises instead, so it ends here as one line (or its traceback, when asked for)
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         _main(argv, program, show_traceback)
     finally:  # in-process callers (tests) keep their environment
+        if show_traceback:
+            os.environ.pop(_VERBOSE_ENV, None)
         if asked_full is None:
             os.environ.pop("HYDRA_FULL_ERROR", None)
         else:

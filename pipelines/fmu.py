@@ -58,6 +58,13 @@ def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> No
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="fmu")
 def main(cfg: DictConfig) -> None:
+    from freeflyer.cli import one_line_errors
+
+    with one_line_errors():  # an unwritable folder, a full disk, a bad file: one line and its exit status
+        _main(cfg)
+
+
+def _main(cfg: DictConfig) -> None:
     try:
         path = execute(cfg, Path(HydraConfig.get().runtime.output_dir))
     except ValueError as exc:  # FMUBuildError is a ValueError

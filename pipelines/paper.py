@@ -178,6 +178,13 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="paper")
 def main(cfg: DictConfig) -> None:
+    from freeflyer.cli import one_line_errors
+
+    with one_line_errors():  # an unwritable folder, a full disk, a bad file: one line and its exit status
+        _main(cfg)
+
+
+def _main(cfg: DictConfig) -> None:
     import freeflyer
     from freeflyer.control.costs import controller_cost_table, operation_count_table
     from freeflyer.control.free_floating import jstar_fixed_base_gap

@@ -229,6 +229,15 @@ def main(cfg: DictConfig) -> float | None:
         watch_parent()
     root = Path(hc.sweep.dir if sweeping else hc.run.dir)
     overrides = [o for o in hc.overrides.task]
+    if sweeping:
+        return _task(cfg, hc, root, overrides, sweeping)
+    from freeflyer.cli import one_line_errors
+
+    with one_line_errors(str(root)):  # a full disk, an unwritable folder: one line, exit 3
+        return _task(cfg, hc, root, overrides, sweeping)
+
+
+def _task(cfg: DictConfig, hc, root: Path, overrides: list[str], sweeping: bool) -> float | None:
     try:
         info = run_job(cfg, root, sweeping=sweeping, overrides=overrides, log_path=_log_path(),
                        source=robot_source(dict(hc.runtime.choices), cfg))
