@@ -85,6 +85,9 @@ def check_config(cfg: DictConfig, *, choices: dict | None = None, sweeping: bool
     from freeflyer.scenarios.maneuver import validate_settings
 
     check_objective(cfg)
+    for group in ("robot", "scenario", "controller"):
+        if OmegaConf.is_missing(cfg, group) or cfg.get(group) is None:
+            raise ValueError(f"{group}: a {group} is required (removed by ~{group}?); give {group}=<name>")
     if sweeping:
         return
     _seed_problem(cfg)

@@ -115,7 +115,8 @@ def test_stable_gains_on_the_same_robot_stay_ok():
     cfg = compose_run(["controller=mb1", "sim.t_final=1.0"])
     cfg["robot"] = _fast_robot_cfg(cfg)
     _, info = run_maneuver(cfg)
-    assert info["status"] == "ok", info
+    # 1 s ends in the chase: missed (task not started), not diverged
+    assert info["status"] == "missed" and info["message"].startswith("task not started"), info
 
 
 def test_non_finite_state_is_diverged(pm_robot):
@@ -180,7 +181,7 @@ def test_maneuver_controller_model_uses_the_configured_seed():
                        ("exact", ["uncertainty.level=0.0", "uncertainty.seed=5"]),
                        ("exact0", ["uncertainty.level=0.0", "uncertainty.seed=0"])):
         frame, info = run_maneuver(compose_run(["controller=mb1", "sim.t_final=0.5", *over]))
-        assert info["status"] == "ok"
+        assert info["status"] == "missed" and info["message"].startswith("task not started")  # in the chase
         runs[name] = frame
     u = [c for c in runs["s0"].columns if c.startswith("u_")]
     assert not np.allclose(runs["s0"][u].to_numpy(float), runs["s1"][u].to_numpy(float))

@@ -102,7 +102,8 @@ def test_slew_holds_position_and_arm_while_turning(controller, slew_robot):
 
     frame, info = run_maneuver(compose_run(["scenario=pm_3d_singularity", f"controller={controller}",
                                             "sim.t_final=4.5"]))
-    assert info["status"] == "ok", info["message"]
+    # stopped before the slew's end (t_f = 9.5 s): missed, with nothing diverged or failed
+    assert info["status"] == "missed" and info["message"].startswith("task not finished"), info["message"]
     r = slew_robot
     q = frame[[f"q_{n}" for n in r.coordinate_names]].to_numpy(float)
     p0 = r.body_poses(q[0])[r.body_names[0]][0]

@@ -20,7 +20,7 @@ _cfg = compose_run
 @pytest.fixture(scope="module")
 def exact_mb1():
     # Exact model, short horizon into the capture phase.
-    return run_maneuver(_cfg(["controller=mb1", "sim.t_final=13.0"]))
+    return run_maneuver(_cfg(["controller=mb1", "sim.t_final=15.0"]))  # to t_f: a shorter capture is missed
 
 
 def test_exact_model_feedback_linearisation_tracks(exact_mb1):
@@ -87,7 +87,7 @@ def test_mb2_attitude_law_and_singularity():
 def test_run_pipeline_writes_parquet(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=pm_capture", "controller=tj",
-                           "sim.t_final=1.0", f"hydra.run.dir={out}"], capture_output=True, text=True,
+                           "sim.t_final=15", f"hydra.run.dir={out}"], capture_output=True, text=True,
                           cwd=CONF.rsplit("/", 1)[0])
     assert proc.returncode == 0, proc.stderr
     (record,) = (out / "runs").glob("robot=pm_planar_3arm/scenario=pm_capture/controller=tj/*.parquet")
@@ -200,7 +200,7 @@ def test_spatial_capture_exact_model_tracks(controller):
     """pm_spatial_capture (pm_spatial_2arm, 14 outputs) with an exact model: both arms switch to
     task space and reach their grasp points on the tumbling target; peak EE error <= 1e-4 m
     (1e-4: the jump of the commanded acceleration where a quintic starts, under the 100 Hz hold)."""
-    frame, info = run_maneuver(_cfg(["scenario=pm_spatial_capture", f"controller={controller}", "sim.t_final=13"]))
+    frame, info = run_maneuver(_cfg(["scenario=pm_spatial_capture", f"controller={controller}", "sim.t_final=15"]))
     assert info["status"] == "ok", info
     assert set(info["capture_start"]) == {"arm1", "arm2"} and max(info["capture_start"].values()) < 12.0
     for col in ("ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"):

@@ -28,16 +28,16 @@ UNIT = re.compile(r"\(.+\)\s*$")   # every axis label ends with its unit in pare
 # selected by their config values, never by where their files are.
 RUNS = [
     ("scenario=pm_capture/controller=mb1/uncertainty.level=0.1",
-     ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "sim.t_final=13"]),
+     ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "sim.t_final=15"]),
     ("scenario=pm_capture/controller=tj/uncertainty.level=0.1",
-     ["scenario=pm_capture", "controller=tj", "uncertainty.level=0.1", "sim.t_final=13"]),
-    ("misc/run_a", ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0", "sim.t_final=13"]),
-    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=6"]),
-    ("scenario=pm_3d_singularity/controller=mb2", ["scenario=pm_3d_singularity", "controller=mb2", "sim.t_final=6"]),
-    ("scenario=uy_capture", ["scenario=uy_capture", "sim.t_final=3"]),
+     ["scenario=pm_capture", "controller=tj", "uncertainty.level=0.1", "sim.t_final=15"]),
+    ("misc/run_a", ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0", "sim.t_final=15"]),
+    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=9.5"]),
+    ("scenario=pm_3d_singularity/controller=mb2", ["scenario=pm_3d_singularity", "controller=mb2", "sim.t_final=9.5"]),
+    ("scenario=uy_capture", ["scenario=uy_capture", "sim.t_final=10"]),
     # beyond the arm's reach: the run pipeline records it as failed (as in a sweep)
     ("scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]",
-     ["scenario=uy_capture", "sim.t_final=3", "scenario.target_offset=[20.0,0.0,0.0]"]),
+     ["scenario=uy_capture", "sim.t_final=10", "scenario.target_offset=[20.0,0.0,0.0]"]),
 ]
 TABLE1 = {"rows": [{"N": 2, "tj_us": 5.0, "mb1_us": 9.0}, {"N": 4, "tj_us": 8.0, "mb1_us": 30.0},
                    {"N": 8, "tj_us": 15.0, "mb1_us": 140.0}],   # input of the rendering, not a result

@@ -24,11 +24,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 # One folder, overrides mixed as people type them: no scenario= (default), 0 and 0.0 (one run),
 # a config-group value that does not exist (recorded, the sweep goes on) ...
-SWEEP_A = ("controller=mb1,tj,nope", "uncertainty.level=0,0.0,0.1", "uncertainty.seed=0,1", "sim.t_final=0.5")
+# sim.t_final=15: the capture ends at scenario.t_f = 15 s; a run stopped before is `missed`, not ok
+SWEEP_A = ("controller=mb1,tj,nope", "uncertainty.level=0,0.0,0.1", "uncertainty.seed=0,1", "sim.t_final=15")
 # ... then scenario= typed, planner.decel_ratio in these runs only (0.2 is the default: the
 # (mb1, 0.1, seed 0) run is A's, skipped), and an infeasible t_f (failed: deterministic).
 SWEEP_B = ("scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "planner.decel_ratio=0.2,1.0",
-           "scenario.t_f=15,0", "sim.t_final=0.5")
+           "scenario.t_f=15,0", "sim.t_final=15")
 
 
 def _sweep(root, *overrides, launcher="parallel", rc=0):
@@ -55,7 +56,7 @@ def root(tmp_path_factory):
     b = _sweep(d, *SWEEP_B, rc=1)
     assert "sweep: 4 runs: 2 ok, 2 failed, 0 error, 0 timeout; 1 skipped (complete)" in _summary(b)
     # a run of another scenario kind (U&Y, rate control) with a value that contains "/"
-    single = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=uy_capture", "sim.t_final=0.5",
+    single = subprocess.run([sys.executable, "-m", "pipelines.run", "scenario=uy_capture", "sim.t_final=10",
                              "scenario.name=uy/capture", f"hydra.run.dir={d}"], capture_output=True, text=True,
                             cwd=REPO, timeout=300)
     assert single.returncode == 0, single.stderr
@@ -274,7 +275,7 @@ def test_old_layout_refused_and_converted(tmp_path):
 @pytest.mark.skipif(os.environ.get("FREEFLYER_SKIP_SUBMITIT") == "1", reason="explicitly disabled")
 def test_submitit_local_packs_runs(tmp_path):
     """The cluster path (hydra/launcher=slurm) through submitit's local executor, 2 runs an element."""
-    proc = _sweep(tmp_path, "scenario=pm_capture", "controller=mb1,tj,mb2", "sim.t_final=0.5",
+    proc = _sweep(tmp_path, "scenario=pm_capture", "controller=mb1,tj,mb2", "sim.t_final=15",
                   launcher="submitit_local_small")
     assert "submitted 3 runs as 2 array elements (2 runs each)" in proc.stderr
     assert "3/3 runs" in proc.stderr and "3 ok" in _summary(proc)
@@ -286,7 +287,7 @@ def test_submitit_local_packs_runs(tmp_path):
 def test_optuna_study_of_five_trials(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     cmd = [sys.executable, "-m", "pipelines.run", "-m", "hydra/sweeper=optuna", "+hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=5",
-           "sim.t_final=1", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}"]
+           "sim.t_final=15", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}"]   # to t_f: else missed, no objective
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     import yaml
@@ -325,7 +326,8 @@ def test_main_job_runs_folder_passes_the_readers(tmp_path):
                    if "controller=mb1" in o and "uncertainty.level=0.1" in o)]   # = listed[0]
     jobs = [list(o) + ["sim.t_final=0.5"] for o in picked]
     statuses = [paper._job(o, str(tmp_path))[1] for o in jobs]
-    assert statuses.count("ok") == len(jobs) - 1 and "skipped" in statuses   # the study's mb1/0.1/seed 0 run is Fig. 4's
+    # 0.5 s: the captures and the line end before their task (missed), the joint motion ends ok
+    assert sorted(statuses) == ["missed"] * 3 + ["ok", "skipped"], statuses   # the study's mb1/0.1/seed 0 run is Fig. 4's
     runs = f"{tmp_path}/runs/**/*.parquet"
     n = len(jobs) - 1
     assert duckdb.connect().execute(f"select count(*) from read_parquet('{runs}')").fetchone()[0] == n
