@@ -94,7 +94,7 @@ def test_run_pipeline_writes_parquet(tmp_path):
     run = pq.read_table(record).to_pylist()[0]
     assert run["status"] == "ok" and "controller:" in run["config"]
     table = pq.read_table(out / run["samples_path"])
-    assert table.num_rows == run["n_samples"] == 21  # 1 s at 20 Hz, both ends
+    assert table.num_rows == run["n_samples"] == 301  # 15 s at 20 Hz, both ends
 
 
 def test_run_pipeline_rejects_unknown_controller(tmp_path):
@@ -146,11 +146,12 @@ def test_run_pipeline_rejects_unknown_scenario(tmp_path):
 
 
 def test_run_pipeline_rejects_typo_and_wrong_type(tmp_path):
-    for override, expected in (("planner.decel_ratoi=1", "Key 'decel_ratoi' not in 'PlannerConf'"),
-                               ("sim.control_rate=fast", "could not be converted to Float")):
+    for override, expected in (("planner.decel_ratoi=1", "error: planner.decel_ratoi: unknown key (did you mean "
+                                                         "'decel_ratio'?"),
+                               ("sim.control_rate=fast", "error: sim.control_rate: must be a number (got 'fast')")):
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", override, f"hydra.run.dir={tmp_path}"],
                               capture_output=True, text=True, cwd=CONF.rsplit("/", 1)[0])
-        assert proc.returncode != 0 and expected in proc.stderr, proc.stderr
+        assert proc.returncode == 2 and proc.stderr.startswith(expected) and proc.stderr.count("\n") == 1, proc.stderr
 
 
 def test_planar_mb2_runs_eq37_not_mb1(pm_robot):
