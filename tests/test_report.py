@@ -126,7 +126,7 @@ def test_fig7_lines_are_the_runs_data(df):
     for ctrl, label in (("mb1", "MB1"), ("tj", "TJ")):
         run = _run(df, scenario__name="pm_capture", controller__name=ctrl, uncertainty__level=0.1)
         t, e_mm = _line(a, label)
-        assert t[0] == 0.0 and t[-1] == pytest.approx(13.0)
+        assert t[0] == 0.0 and t[-1] == pytest.approx(15.0)
         np.testing.assert_allclose(e_mm, run["ee_pos_err_arm1_ee"].to_numpy() * 1e3)
         t, fy = _line(b, f"{label}: f_y")
         np.testing.assert_allclose(fy, run["u_f_y"].to_numpy())
@@ -190,7 +190,7 @@ def test_fig2_attitude_error_through_the_singularity(df):
         np.testing.assert_allclose(beta, np.degrees(run["beta"].to_numpy()))
         t, cond = _line(c, label)
         np.testing.assert_allclose(cond, run["S0_cond"].to_numpy())
-    assert _line(a, "MB2")[0][-1] == pytest.approx(6.0)
+    assert _line(a, "MB2")[0][-1] == pytest.approx(9.5)
     assert _line(a, "MB1 (failed)")[0][-1] < 4.75   # MB1 stopped at the singularity
     t, beta = _line(b, "β desired")
     assert beta[t < 4.7].max() < 90.0 < beta[t > 4.8].min()   # the slew crosses beta = 90 deg at 4.75 s
@@ -213,7 +213,7 @@ def test_uy_fig5_line_and_rates(df):
     assert np.sqrt((x - xd) ** 2 + (y - yd) ** 2 + (z - zd) ** 2).max() <= 1e-6   # U&Y B: on the line
     assert np.ptp(zd) > 0.01   # the line leaves the x-y plane, which a 2-D projection would hide
     t, speed = _line(b, "end effector")
-    assert t[-1] == pytest.approx(3.0) and 0.0 < speed.max() < 1.0
+    assert t[-1] == pytest.approx(10.0) and 0.0 < speed.max() < 1.0
     assert [ln.get_label() for ln in _data_lines(c)] == ["joint1", "joint2", "joint3"]
     assert c.get_ylabel() == "joint rate (deg/s)" and d.get_ylabel() == "base rotation (deg)"
 

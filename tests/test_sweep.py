@@ -135,7 +135,10 @@ def test_samples_in_every_reader(root):
     assert ds.schema.field("uncertainty_seed").type == pa.int64()
     assert len(pd.read_parquet(root / "samples")) == len(with_samples)
     assert df.uncertainty_level.dtype == np.float64 and str(df.uncertainty_seed.dtype) == "Int64"
-    assert (df.groupby("run").t.count()[with_samples.run.unique()] == 11).all()   # 0.5 s at 20 Hz, both ends
+    counts = df.groupby("run").t.count()[with_samples.run.unique()]
+    # 15 s (pm_capture) and 10 s (the U&Y line) at 20 Hz, both ends
+    expected = with_samples.groupby("run").scenario_name.first().map({"pm_capture": 301, "uy/capture": 201})
+    assert (counts == expected[counts.index]).all(), counts
 
 
 def _readme_block(tag: str) -> str:
