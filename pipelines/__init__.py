@@ -25,6 +25,17 @@ def _expose_checkout_plugins() -> None:
 _expose_checkout_plugins()
 
 
+def _register_app_schemas() -> None:
+    """The paper/fmu/report schemas their configs' defaults lists name: registered with the
+    package, so composing ``conf/fmu.yaml`` works whichever module is imported first."""
+    from freeflyer.pipelines.app_schemas import register_app_schemas
+
+    register_app_schemas()
+
+
+_register_app_schemas()
+
+
 def _watch_if_worker() -> None:
     from freeflyer.pipelines.watchdog import watch_if_worker
 

@@ -660,7 +660,8 @@ def test_run_pipeline_with_fmu_plant(tmp_path):
         out = tmp_path / plant
         proc = subprocess.run([sys.executable, "-m", "pipelines.run", "controller=tj", "sim.t_final=2.0",
                                f"sim.plant={plant}", f"hydra.run.dir={out}"], capture_output=True, text=True, cwd=repo)
-        assert proc.returncode == 0, proc.stderr[-2000:]
+        # 2 s ends in the chase (missed, exit 1): enough to compare the two plants
+        assert proc.returncode == 1 and proc.stdout.startswith("missed: "), proc.stderr[-2000:]
         outs[plant] = pd.read_parquet(out / "samples")
     # 1e-6 m: the tolerance (in practice both step the same integrator on the same C)
     assert np.abs(outs["fmu"].ee_pos_err_arm1_ee - outs["native"].ee_pos_err_arm1_ee).max() <= 1e-6
