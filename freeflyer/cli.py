@@ -50,12 +50,21 @@ _ENVIRONMENT_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, err
 class CommandError(ValueError):
     """A bad command line or config value: one line, exit status 2."""
 
+# Global flags, before the sub-command, turned into Hydra overrides of the job's and Hydra's own
+# logging (every sub-command logs through Python logging; the result line stays on stdout).
+VERBOSITY_OVERRIDES = {
+    "quiet": ["hydra.job_logging.root.level=WARNING", "hydra.hydra_logging.root.level=WARNING"],
+    "verbose": ["hydra.verbose=freeflyer", "hydra.hydra_logging.root.level=INFO"],
+}
+_VERBOSITY_FLAGS = {"-q": "quiet", "--quiet": "quiet", "-v": "verbose", "--verbose": "verbose"}
+
 
 def _usage() -> str:
     lines = [f"  {name:7s} {what}" for name, what in SUBCOMMANDS.items()]
     return ("usage: freeflyer <command> [--check] [overrides] (--help after a command: its options; --check: "
-            "validate only, run nothing; -v: tracebacks; eval \"$(freeflyer run -sc install=bash)\": tab completion)\n"
-            + "\n".join(lines))
+            "validate only, run nothing; eval \"$(freeflyer run -sc install=bash)\": tab completion)\n"
+            "       freeflyer -q|-v <command> ...: warnings and results only | debug messages and tracebacks too; "
+            "freeflyer --version\n" + "\n".join(lines))
 
 
 # ------------------------------------------------------------------------------ completion
@@ -443,7 +452,7 @@ def _print_error(line: str) -> None:
 
 
 # ------------------------------------------------------------------------------ main
-def _dispatch(argv: list[str], program: str) -> None:
+def _dispatch(argv: list[str], program: str, verbosity: str | None = None) -> None:
     if argv and argv[0] in _COMPLETION_FLAGS:
         command = _completion_target(argv[1:])
         if command is None:
@@ -452,6 +461,11 @@ def _dispatch(argv: list[str], program: str) -> None:
         return
     if argv and argv[0] in SUBCOMMANDS:
         command = argv.pop(0)
+    elif argv and argv[0] in ("-V", "--version"):
+        from freeflyer._version import version_line
+
+        print(version_line())
+        return
     else:
         asked = bool(argv) and argv[0] in ("-h", "--help")
         if asked or not argv:
@@ -471,6 +485,8 @@ def _dispatch(argv: list[str], program: str) -> None:
         if dry:
             print(f"ok: freeflyer {command} {' '.join(argv)}".rstrip() + " (checked; nothing run)")
             return
+    if verbosity:  # -q / -v: the job's and Hydra's logging levels (after the checks: Hydra's own keys)
+        argv += VERBOSITY_OVERRIDES[verbosity]
     # argparse's usage lines then read "freeflyer run ..."
     sys.argv = [f"{os.path.basename(program)} {command}", *argv]
     if command in ("run", "paper"):  # the watchdog of every worker watches this process (same host)
@@ -485,17 +501,21 @@ def main(argv: list[str] | None = None) -> None:
     """Console entry point ``freeflyer``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     program = sys.argv[0]
-    verbose = any(a in _VERBOSE_FLAGS for a in argv[:2])
-    argv = [a for i, a in enumerate(argv) if not (i < 2 and a in _VERBOSE_FLAGS)]
+    verbosity = None
+    while argv and argv[0] in _VERBOSITY_FLAGS:
+        verbosity = _VERBOSITY_FLAGS[argv.pop(0)]  # the last one given wins
+    if len(argv) > 1 and argv[0] in SUBCOMMANDS and argv[1] in _VERBOSE_FLAGS:  # freeflyer run -v ...
+        argv.pop(1)
+        verbosity = "verbose"
     asked_full = os.environ.get("HYDRA_FULL_ERROR")
-    show_traceback = verbose or asked_full == "1"
+    show_traceback = verbosity == "verbose" or asked_full == "1"
     if show_traceback:
         os.environ[_VERBOSE_ENV] = "1"
     # Hydra prints an exception of the app as a traceback block and exits 1; with this set it
     # re-raises instead, so it ends here as one line (or its traceback, when asked for)
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
-        _main(argv, program, show_traceback)
+        _main(argv, program, show_traceback, verbosity)
     finally:  # in-process callers (tests) keep their environment
         if show_traceback:
             os.environ.pop(_VERBOSE_ENV, None)
@@ -505,9 +525,9 @@ def main(argv: list[str] | None = None) -> None:
             os.environ["HYDRA_FULL_ERROR"] = asked_full
 
 
-def _main(argv: list[str], program: str, show_traceback: bool) -> None:
+def _main(argv: list[str], program: str, show_traceback: bool, verbosity: str | None) -> None:
     try:
-        _dispatch(argv, program)
+        _dispatch(argv, program, verbosity)
         sys.stdout.flush()
     except KeyboardInterrupt:
         _print_error("interrupted (Ctrl-C): complete runs are kept; the same command resumes the rest")

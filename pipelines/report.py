@@ -42,6 +42,15 @@ def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> No
     check_settings(cfg)
 
 
+def _stamp(out: Path, results: Path) -> None:
+    """``out/STAMP``: the commit and the command line (with its overrides) of this report."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from freeflyer.report.stamp import stamp_report
+
+    stamp_report(out, results, " ".join(["freeflyer", "report", *HydraConfig.get().overrides.task]))
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")
 def main(cfg: DictConfig) -> None:
     from freeflyer.cli import one_line_errors
@@ -57,6 +66,7 @@ def _main(cfg: DictConfig) -> None:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     res = render_report(results, out, gif_frames=frames)
+    _stamp(out, results)
     held = sum(1 for c in res.claims if c["holds"])
     judged = sum(1 for c in res.claims if c["holds"] is not None)
     print(f"report: {res.index} ({len(res.figures)} figures, {len(res.missing)} not in this dataset; "

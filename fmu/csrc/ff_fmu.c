@@ -26,6 +26,10 @@ int ff_end_effector_poses(const double** arg, double** res, ff_int* iw, double* 
 int ff_end_effector_poses_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
 int ff_momentum(const double** arg, double** res, ff_int* iw, double* w, int mem);
 int ff_momentum_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_fmu_jvp(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_fmu_jvp_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
+int ff_fmu_vjp(const double** arg, double** res, ff_int* iw, double* w, int mem);
+int ff_fmu_vjp_work(ff_int* sz_arg, ff_int* sz_res, ff_int* sz_iw, ff_int* sz_w);
 
 const char* const ff_log_category_names[FF_N_LOG_CATEGORIES] = {"logStatusError", "logStatusWarning",
                                                                 "logStatusInfo"};
@@ -35,6 +39,8 @@ const char* const ff_log_category_names[FF_N_LOG_CATEGORIES] = {"logStatusError"
 #define FF_G_POSE 2u
 #define FF_G_EE 4u
 #define FF_G_MOMENTUM 8u
+#define FF_G_DERIV 16u
+#define FF_NZ (FF_NX + FF_NY) /* z = (x_dot, y): what ff_fmu_jvp differentiates */
 
 /* Everything an FMU state snapshot holds. */
 typedef struct {
@@ -44,6 +50,7 @@ typedef struct {
   double time;
   double start_time;
   int max_steps;
+  int saturate; /* saturate_inputs: clip u to +-ff_u_limit in doStep */
   int mode;
   unsigned valid; /* FF_G_* output groups up to date with x */
 } ff_snapshot;
@@ -67,6 +74,9 @@ struct ff_instance {
   void* scratch;
   /* integrator work and output buffers */
   double x_try[FF_NX];
+  double u_applied[FF_NU];
+  int model_exchange;
+  double seed_x[FF_NX], seed_u[FF_NU], seed_z[FF_NZ], sens_z[FF_NZ], sens_x[FF_NX], sens_u[FF_NU];
   double work[9 * FF_NX];
   double body_pos[3 * FF_NBODY], body_rot[9 * FF_NBODY];
   double ee_pos[3 * FF_NEE_ALLOC], ee_rot[9 * FF_NEE_ALLOC];
@@ -101,7 +111,7 @@ ff_status ff_log(ff_instance* c, ff_status status, const char* fmt, ...) {
 }
 
 ff_status ff_unsupported(ff_instance* c, const char* function) {
-  return ff_log(c, FF_ERROR, "%s is not supported by this FMU (co-simulation, no event mode, no derivatives)",
+  return ff_log(c, FF_ERROR, "%s is not supported by this FMU (no events, no clocks)",
                 function);
 }
 
@@ -137,6 +147,7 @@ static void load_start_values(ff_snapshot* s) {
   s->time = s->start_time = 0.0;
   s->r[0] = 0.0;
   s->max_steps = FF_MAX_STEPS_START;
+  s->saturate = FF_SATURATE_START;
   s->mode = FF_MODE_INSTANTIATED;
   s->valid = 0;
 }
@@ -174,6 +185,9 @@ ff_instance* ff_new(const char* instance_name, void* host, ff_log_fn log, int lo
   scratch_size(ff_body_poses_work, sz);
   scratch_size(ff_end_effector_poses_work, sz);
   scratch_size(ff_momentum_work, sz);
+  scratch_size(ff_fmu_jvp_work, sz);
+  scratch_size(ff_fmu_vjp_work, sz);
+  if (sz[0] < 5) sz[0] = 5;
   bytes = sizeof(double*) * (size_t)(sz[0] + sz[1]) + sizeof(ff_int) * (size_t)sz[2] + sizeof(double) * (size_t)sz[3];
   c->scratch = calloc_fn(1, bytes);
   if (!c->name || !c->scratch) {
@@ -246,6 +260,61 @@ static ff_status check_tunables(ff_instance* c) {
   return FF_OK;
 }
 
+/* Principal moments (ascending) of the symmetric tensor [[a, d, e], [d, b, f], [e, f, c]]
+ * (closed form for symmetric 3x3 matrices: trigonometric solution of the characteristic cubic). */
+static void principal_moments(double a, double b, double c, double d, double e, double f, double m[3]) {
+  double p1 = d * d + e * e + f * f, q = (a + b + c) / 3.0, p2, p, r, phi, t;
+  if (p1 == 0.0) {
+    m[0] = a, m[1] = b, m[2] = c;
+  } else {
+    double ba, bb, bc, det;
+    p2 = (a - q) * (a - q) + (b - q) * (b - q) + (c - q) * (c - q) + 2.0 * p1;
+    p = sqrt(p2 / 6.0);
+    ba = (a - q) / p, bb = (b - q) / p, bc = (c - q) / p;
+    det = ba * (bb * bc - (f / p) * (f / p)) - (d / p) * ((d / p) * bc - (f / p) * (e / p)) +
+          (e / p) * ((d / p) * (f / p) - bb * (e / p));
+    r = det / 2.0;
+    r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
+    phi = acos(r) / 3.0;
+    m[2] = q + 2.0 * p * cos(phi);
+    m[0] = q + 2.0 * p * cos(phi + 2.0943951023931957); /* + 2 pi / 3 */
+    m[1] = 3.0 * q - m[0] - m[2];
+  }
+  /* ascending */
+  if (m[0] > m[1]) t = m[0], m[0] = m[1], m[1] = t;
+  if (m[1] > m[2]) t = m[1], m[1] = m[2], m[2] = t;
+  if (m[0] > m[1]) t = m[0], m[0] = m[1], m[1] = t;
+}
+
+/* Body b's inertia must be physical, as the robot YAML reader requires: a tensor that is positive
+ * definite and whose principal moments satisfy the triangle inequality (I1 + I2 >= I3).  Only
+ * when the model depends on the whole tensor (spatial robots); a planar model depends on Izz
+ * alone (the in-plane entries are constants), which must then be > 0. */
+static ff_status check_inertia(ff_instance* c, int b) {
+  int k0 = FF_VR_P + 7 * b, i, all_fixed = 1;
+  const double* pb = c->s.r + k0;
+  double m[3], scale = 0.0;
+  for (i = 1; i < 7; ++i) {
+    if (ff_kind[k0 + i] != FF_K_FIXED) all_fixed = 0;
+    if (fabs(pb[i]) > scale) scale = fabs(pb[i]);
+  }
+  if (!all_fixed) {
+    for (i = 1; i < 7; ++i)
+      if ((i == 1 || i == 4 || i == 6) && ff_kind[k0 + i] == FF_K_FIXED && !(pb[i] > 0.0))
+        return ff_log(c, FF_ERROR, "%s = %g: a principal moment of inertia must be > 0", ff_name[k0 + i], pb[i]);
+    return FF_OK;
+  }
+  /* pb: m, Ixx, Ixy, Ixz, Iyy, Iyz, Izz */
+  principal_moments(pb[1], pb[4], pb[6], pb[2], pb[3], pb[5], m);
+  if (!(m[0] > 1e-12 * scale))
+    return ff_log(c, FF_ERROR, "%s..%s: the inertia tensor is not positive definite (principal moments %g, %g, %g)",
+                  ff_name[k0 + 1], ff_name[k0 + 6], m[0], m[1], m[2]);
+  if (m[0] + m[1] < m[2] * (1.0 - 1e-12))
+    return ff_log(c, FF_ERROR, "%s..%s: principal moments %g, %g, %g violate the triangle inequality (I1 + I2 >= I3)",
+                  ff_name[k0 + 1], ff_name[k0 + 6], m[0], m[1], m[2]);
+  return FF_OK;
+}
+
 ff_status ff_exit_init(ff_instance* c) {
   int i, b;
   ff_status status = FF_OK;
@@ -270,6 +339,10 @@ ff_status ff_exit_init(ff_instance* c) {
         return ff_log(c, FF_ERROR, "%s = %g: inertia entries must be finite, moments >= 0",
                       ff_name[FF_VR_P + 7 * b + i], pb[i]);
       }
+    if (check_inertia(c, b) != FF_OK) {
+      c->s.mode = FF_MODE_ERROR;
+      return FF_ERROR;
+    }
   }
   if (c->tolerance_defined) {
     c->s.r[FF_VR_RTOL] = c->tolerance;
@@ -306,6 +379,8 @@ ff_status ff_exit_init(ff_instance* c) {
 ff_status ff_terminate(ff_instance* c) {
   if (c->s.mode == FF_MODE_INSTANTIATED)
     return ff_log(c, FF_ERROR, "terminate: the FMU has not been initialized");
+  if (c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "terminate: the FMU is already terminated (reset it or free it)");
   c->s.mode = FF_MODE_TERMINATED;
   return FF_OK;
 }
@@ -326,6 +401,19 @@ static int call2(int (*f)(const double**, double**, ff_int*, double*, int), ff_i
   c->mem.res[0] = r0;
   c->mem.res[1] = r1;
   return f(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0);
+}
+
+/* u as the model sees it: clipped to +-ff_u_limit with saturate_inputs = 1, as the closed loop
+ * does; returns the index of a non-finite input, or -1. */
+static int apply_inputs(ff_instance* c) {
+  const double* u = c->s.r + FF_VR_U;
+  int i;
+  for (i = 0; i < FF_NU; ++i) {
+    double lim = ff_u_limit[i];
+    if (!isfinite(u[i])) return i;
+    c->u_applied[i] = c->s.saturate ? (u[i] > lim ? lim : (u[i] < -lim ? -lim : u[i])) : u[i];
+  }
+  return -1;
 }
 
 /* Bring the output groups in `need` up to date with x. */
@@ -366,7 +454,15 @@ static ff_status refresh(ff_instance* c, unsigned need) {
       s->r[FF_VR_LANG + j] = c->l_ang[j];
     }
   }
-  s->valid |= need;
+  if (need & FF_G_DERIV) {
+    int bad = apply_inputs(c);
+    if (bad >= 0)
+      return ff_log(c, FF_ERROR, "state derivatives at t = %.17g: input %s = %g is not finite", s->time,
+                    ff_name[FF_VR_U + bad], s->r[FF_VR_U + bad]);
+    if (call2(ff_state_derivative, c, s->x, c->u_applied, p, s->r + FF_VR_XDOT, NULL))
+      return ff_log(c, FF_ERROR, "evaluation of the state derivative failed");
+  }
+  s->valid |= need & ~FF_G_DERIV; /* derivatives also depend on the inputs: evaluated every time */
   return FF_OK;
 }
 
@@ -376,6 +472,7 @@ static unsigned group_of(int kind) {
     case FF_K_OUT_POSE: return FF_G_POSE;
     case FF_K_OUT_EE: return FF_G_EE;
     case FF_K_OUT_MOMENTUM: return FF_G_MOMENTUM;
+    case FF_K_OUT_DERIV: return FF_G_DERIV;
     default: return 0;
   }
 }
@@ -429,8 +526,9 @@ ff_status ff_get_int(ff_instance* c, const unsigned int vr[], size_t n, int valu
   if (n == 0) return FF_OK;
   if (!vr || !value) return ff_log(c, FF_ERROR, "getInteger/getInt32: NULL array");
   for (i = 0; i < n; ++i) {
-    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "get: %u is not an integer value reference", vr[i]);
-    value[i] = c->s.max_steps;
+    if (vr[i] != FF_VR_MAX_STEPS && vr[i] != FF_VR_SATURATE)
+      return ff_log(c, FF_ERROR, "get: %u is not an integer value reference", vr[i]);
+    value[i] = vr[i] == FF_VR_MAX_STEPS ? c->s.max_steps : c->s.saturate;
   }
   return FF_OK;
 }
@@ -439,11 +537,18 @@ ff_status ff_set_int(ff_instance* c, const unsigned int vr[], size_t n, const in
   size_t i;
   if (n == 0) return FF_OK;
   if (!vr || !value) return ff_log(c, FF_ERROR, "setInteger/setInt32: NULL array");
-  for (i = 0; i < n; ++i)
-    if (vr[i] != FF_VR_MAX_STEPS) return ff_log(c, FF_ERROR, "set: %u is not an integer value reference", vr[i]);
+  for (i = 0; i < n; ++i) {
+    if (vr[i] != FF_VR_MAX_STEPS && vr[i] != FF_VR_SATURATE)
+      return ff_log(c, FF_ERROR, "set: %u is not an integer value reference", vr[i]);
+    if (vr[i] == FF_VR_SATURATE && value[i] != 0 && value[i] != 1)
+      return ff_log(c, FF_ERROR, "saturate_inputs = %d: must be 0 or 1", value[i]);
+  }
   if (c->s.mode == FF_MODE_TERMINATED || c->s.mode == FF_MODE_ERROR)
-    return ff_log(c, FF_ERROR, "max_steps cannot be set: the FMU is %s", mode_name(c->s.mode));
-  for (i = 0; i < n; ++i) c->s.max_steps = value[i];
+    return ff_log(c, FF_ERROR, "integer parameters cannot be set: the FMU is %s", mode_name(c->s.mode));
+  for (i = 0; i < n; ++i) {
+    if (vr[i] == FF_VR_MAX_STEPS) c->s.max_steps = value[i];
+    else c->s.saturate = value[i];
+  }
   return FF_OK;
 }
 
@@ -474,7 +579,9 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   const double* u = s->r + FF_VR_U;
   const double* p = s->r + FF_VR_P;
   double h = s->h, h_max, sub;
+
   int i, k, n_sub = 1, n_steps = 0, code;
+  if (c->model_exchange) return ff_log(c, FF_ERROR, "doStep: this instance is a Model Exchange instance");
   if (s->mode != FF_MODE_STEP)
     return ff_log(c, FF_ERROR, "doStep: the FMU is %s, not in step mode", mode_name(s->mode));
   if (!(dt > 0.0) || !isfinite(dt)) {
@@ -490,6 +597,7 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
       ff_log(c, FF_ERROR, "doStep at t = %.17g: input %s = %g is not finite", t, ff_name[FF_VR_U + i], u[i]);
       return step_error(c);
     }
+  apply_inputs(c); /* the actuator limits, as the closed loop applies them (inputs checked finite above) */
   if (check_tunables(c) != FF_OK) return step_error(c);
   h_max = s->r[FF_VR_HMAX];
   if (h_max > 0.0 && dt > h_max) {
@@ -502,7 +610,7 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   sub = dt / n_sub;
   memcpy(c->x_try, s->x, sizeof c->x_try); /* the state changes only when the whole step succeeds */
   for (k = 0; k < n_sub; ++k) {
-    code = ff_dopri5(ff_state_derivative, FF_NX, u, p, c->x_try, sub, s->r[FF_VR_RTOL], s->r[FF_VR_ATOL], &h,
+    code = ff_dopri5(ff_state_derivative, FF_NX, c->u_applied, p, c->x_try, sub, s->r[FF_VR_RTOL], s->r[FF_VR_ATOL], &h,
                      s->max_steps, c->work, &c->mem, &n_steps);
     if (code) {
       ff_log(c, FF_ERROR, "doStep from t = %.17g over %g s: %s", t, dt, integrator_message(code));
@@ -513,6 +621,170 @@ ff_status ff_do_step(ff_instance* c, double t, double dt) {
   s->h = h;
   s->time = s->r[0] = t + dt;
   s->valid = 0;
+  return FF_OK;
+}
+
+/* ----------------------------------------------------------------------- Model Exchange */
+
+void ff_set_model_exchange(ff_instance* c, int model_exchange) { c->model_exchange = model_exchange ? 1 : 0; }
+int ff_is_model_exchange(const ff_instance* c) { return c->model_exchange; }
+size_t ff_me_n_states(void) { return FF_NX; }
+
+static ff_status me_only(ff_instance* c, const char* what) {
+  if (!c->model_exchange) return ff_log(c, FF_ERROR, "%s: only for Model Exchange instances", what);
+  if (c->s.mode == FF_MODE_ERROR || c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "%s: the FMU is %s", what, mode_name(c->s.mode));
+  return FF_OK;
+}
+
+ff_status ff_me_set_time(ff_instance* c, double t) {
+  if (me_only(c, "setTime") != FF_OK) return FF_ERROR;
+  if (!isfinite(t)) return ff_log(c, FF_ERROR, "setTime: time = %g is not finite", t);
+  c->s.time = c->s.r[0] = t;
+  return FF_OK;
+}
+
+ff_status ff_me_set_states(ff_instance* c, const double x[], size_t n) {
+  size_t i;
+  if (me_only(c, "setContinuousStates") != FF_OK) return FF_ERROR;
+  if (n != FF_NX || !x) return ff_log(c, FF_ERROR, "setContinuousStates: %lu states given, the FMU has %d",
+                                      (unsigned long)n, FF_NX);
+  if (c->s.mode != FF_MODE_STEP)
+    return ff_log(c, FF_ERROR, "setContinuousStates: the FMU is %s", mode_name(c->s.mode));
+  for (i = 0; i < n; ++i)
+    if (!isfinite(x[i])) return ff_log(c, FF_ERROR, "setContinuousStates: %s = %g is not finite", ff_name[FF_VR_Q + i], x[i]);
+  memcpy(c->s.x, x, sizeof(double) * FF_NX);
+  c->s.valid = 0;
+  return FF_OK;
+}
+
+ff_status ff_me_get_states(ff_instance* c, double x[], size_t n) {
+  if (!c->model_exchange) return ff_log(c, FF_ERROR, "getContinuousStates: only for Model Exchange instances");
+  if (n != FF_NX || !x) return ff_log(c, FF_ERROR, "getContinuousStates: %lu states asked, the FMU has %d",
+                                      (unsigned long)n, FF_NX);
+  if (refresh(c, FF_G_STATE) != FF_OK) return FF_ERROR;
+  memcpy(x, c->s.x, sizeof(double) * FF_NX);
+  return FF_OK;
+}
+
+ff_status ff_me_get_derivatives(ff_instance* c, double dx[], size_t n) {
+  if (me_only(c, "getDerivatives") != FF_OK) return FF_ERROR;
+  if (n != FF_NX || !dx) return ff_log(c, FF_ERROR, "getDerivatives: %lu derivatives asked, the FMU has %d",
+                                       (unsigned long)n, FF_NX);
+  if (refresh(c, FF_G_DERIV) != FF_OK) return FF_ERROR;
+  memcpy(dx, c->s.r + FF_VR_XDOT, sizeof(double) * FF_NX);
+  return FF_OK;
+}
+
+ff_status ff_me_get_nominals(ff_instance* c, double nominals[], size_t n) {
+  size_t i;
+  if (n != FF_NX || !nominals) return ff_log(c, FF_ERROR, "getNominalsOfContinuousStates: %lu asked, the FMU has %d",
+                                             (unsigned long)n, FF_NX);
+  for (i = 0; i < n; ++i) nominals[i] = 1.0;
+  return FF_OK;
+}
+
+/* -------------------------------------------------------------- directional derivatives */
+
+/* Unknown vr -> (0: index into z = (x_dot, y); 1: a state output, index into x); -1 if not an unknown. */
+static int unknown_slot(unsigned int vr, int* is_state) {
+  if (vr >= FF_VR_XDOT && vr < FF_VR_XDOT + FF_NX) return *is_state = 0, (int)(vr - FF_VR_XDOT);
+  if (vr >= FF_VR_R0 && vr < FF_VR_R0 + FF_NY) return *is_state = 0, FF_NX + (int)(vr - FF_VR_R0);
+  if (vr >= FF_VR_Q && vr < FF_VR_Q + FF_NX) return *is_state = 1, (int)(vr - FF_VR_Q);
+  return -1;
+}
+
+/* Known vr -> (0: a state, index into x; 1: an input, index into u); -1 if not a known. */
+static int known_slot(unsigned int vr, int* is_input) {
+  if (vr >= FF_VR_Q && vr < FF_VR_Q + FF_NX) return *is_input = 0, (int)(vr - FF_VR_Q);
+  if (vr >= FF_VR_U && vr < FF_VR_U + FF_NU) return *is_input = 1, (int)(vr - FF_VR_U);
+  return -1;
+}
+
+static ff_status derivative_checks(ff_instance* c, const char* what, const unsigned int unknowns[], size_t n_unknown,
+                                   const unsigned int knowns[], size_t n_known) {
+  size_t i;
+  int flag;
+  if (c->s.mode == FF_MODE_INSTANTIATED || c->s.mode == FF_MODE_ERROR || c->s.mode == FF_MODE_TERMINATED)
+    return ff_log(c, FF_ERROR, "%s: the FMU is %s", what, mode_name(c->s.mode));
+  if ((n_unknown && !unknowns) || (n_known && !knowns)) return ff_log(c, FF_ERROR, "%s: NULL array", what);
+  for (i = 0; i < n_unknown; ++i)
+    if (unknown_slot(unknowns[i], &flag) < 0)
+      return ff_log(c, FF_ERROR, "%s: value reference %u is not an unknown (der(*), q_*, v_*, pose and momentum "
+                    "outputs)", what, unknowns[i]);
+  for (i = 0; i < n_known; ++i)
+    if (known_slot(knowns[i], &flag) < 0)
+      return ff_log(c, FF_ERROR, "%s: value reference %u is not a known (the states q_*, v_* and inputs u_*)", what,
+                    knowns[i]);
+  if (refresh(c, FF_G_STATE) != FF_OK) return FF_ERROR;
+  flag = apply_inputs(c);
+  if (flag >= 0)
+    return ff_log(c, FF_ERROR, "%s: input %s = %g is not finite", what, ff_name[FF_VR_U + flag],
+                  c->s.r[FF_VR_U + flag]);
+  return FF_OK;
+}
+
+/* d u_applied / d u: 0 for an input clipped at its limit, else 1 */
+static double input_gain(ff_instance* c, int i) {
+  double u = c->s.r[FF_VR_U + i];
+  return c->s.saturate && fabs(u) > ff_u_limit[i] ? 0.0 : 1.0;
+}
+
+ff_status ff_directional(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                         size_t n_known, const double seed[], double sensitivity[]) {
+  size_t i;
+  int k, flag;
+  const double* p = c->s.r + FF_VR_P;
+  if (derivative_checks(c, "getDirectionalDerivative", unknowns, n_unknown, knowns, n_known) != FF_OK) return FF_ERROR;
+  if ((n_known && !seed) || (n_unknown && !sensitivity)) return ff_log(c, FF_ERROR, "getDirectionalDerivative: NULL array");
+  memset(c->seed_x, 0, sizeof c->seed_x);
+  memset(c->seed_u, 0, sizeof c->seed_u);
+  for (i = 0; i < n_known; ++i) {
+    k = known_slot(knowns[i], &flag);
+    if (flag) c->seed_u[k] += seed[i] * input_gain(c, k);
+    else c->seed_x[k] += seed[i];
+  }
+  c->mem.arg[0] = c->s.x;
+  c->mem.arg[1] = c->u_applied;
+  c->mem.arg[2] = c->seed_x;
+  c->mem.arg[3] = c->seed_u;
+  c->mem.arg[4] = p;
+  c->mem.res[0] = c->sens_z;
+  if (ff_fmu_jvp(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0))
+    return ff_log(c, FF_ERROR, "getDirectionalDerivative: evaluation failed");
+  for (i = 0; i < n_unknown; ++i) {
+    k = unknown_slot(unknowns[i], &flag);
+    sensitivity[i] = flag ? c->seed_x[k] : c->sens_z[k];
+  }
+  return FF_OK;
+}
+
+ff_status ff_adjoint(ff_instance* c, const unsigned int unknowns[], size_t n_unknown, const unsigned int knowns[],
+                     size_t n_known, const double seed[], double sensitivity[]) {
+  size_t i;
+  int k, flag;
+  const double* p = c->s.r + FF_VR_P;
+  if (derivative_checks(c, "getAdjointDerivative", unknowns, n_unknown, knowns, n_known) != FF_OK) return FF_ERROR;
+  if ((n_unknown && !seed) || (n_known && !sensitivity)) return ff_log(c, FF_ERROR, "getAdjointDerivative: NULL array");
+  memset(c->seed_z, 0, sizeof c->seed_z);
+  memset(c->seed_x, 0, sizeof c->seed_x); /* the state outputs' direct part: d q_i / d q_i = 1 */
+  for (i = 0; i < n_unknown; ++i) {
+    k = unknown_slot(unknowns[i], &flag);
+    if (flag) c->seed_x[k] += seed[i];
+    else c->seed_z[k] += seed[i];
+  }
+  c->mem.arg[0] = c->s.x;
+  c->mem.arg[1] = c->u_applied;
+  c->mem.arg[2] = c->seed_z;
+  c->mem.arg[3] = p;
+  c->mem.res[0] = c->sens_x;
+  c->mem.res[1] = c->sens_u;
+  if (ff_fmu_vjp(c->mem.arg, c->mem.res, c->mem.iw, c->mem.w, 0))
+    return ff_log(c, FF_ERROR, "getAdjointDerivative: evaluation failed");
+  for (i = 0; i < n_known; ++i) {
+    k = known_slot(knowns[i], &flag);
+    sensitivity[i] = flag ? c->sens_u[k] * input_gain(c, k) : c->sens_x[k] + c->seed_x[k];
+  }
   return FF_OK;
 }
 
