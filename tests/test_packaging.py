@@ -81,6 +81,7 @@ def test_verbosity_flags_become_logging_overrides(monkeypatch, flag, level):
         def main():
             seen["argv"] = list(sys.argv)
 
+    monkeypatch.setattr(cli, "check_command", lambda command, args: args)  # its checks compose with Hydra (real imports)
     monkeypatch.setattr(cli.importlib, "import_module", lambda name: FakeApp)
     monkeypatch.setattr(sys, "argv", ["freeflyer"])
     cli.main([flag, "run", "scenario=pm_capture"])
