@@ -279,12 +279,13 @@ def check_command(command: str, args: list[str]) -> list[str]:
 
     from freeflyer.pipelines import CONF_DIR
     from freeflyer.pipelines.overrides import override_problem
+    from freeflyer.pipelines.robots import config_dirs
 
     sweeping = any(a in _SWEEP_FLAGS for a in args)
-    problem = override_problem(args, CONF_DIR)  # group choices (null, unknown, empty file), output folders
+    problem = override_problem(args, config_dirs(args, CONF_DIR))  # group choices (null, unknown, empty file), output folders
     if problem:
         raise CommandError(problem)
-    overrides = [a for a in args if not a.startswith("-")]
+    overrides = [a for a in _without_config_dir(args) if not a.startswith("-")]
     parsed = OverridesParser.create().parse_overrides(overrides)
     if not sweeping:
         swept = next((ov for ov in parsed if ov.is_sweep_override()), None)
@@ -293,13 +294,13 @@ def check_command(command: str, args: list[str]) -> list[str]:
                                f"values; add -m (--multirun) to run each, or give one value")
     groups = command_groups(command)
     plain = _plain_overrides(command, parsed, sweeping, groups)
-    cfg = _compose_for(command, plain, groups)
+    cfg = _compose_for(command, plain + _searchpath_of(args), groups)
     typed = _typed_overrides(overrides, parsed, cfg)
     if typed != overrides:
         args = [{o: t for o, t in zip(overrides, typed)}.get(a, a) for a in args]
         parsed = OverridesParser.create().parse_overrides(typed)
         plain = _plain_overrides(command, parsed, sweeping, groups)
-        cfg = _compose_for(command, plain, groups)
+        cfg = _compose_for(command, plain + _searchpath_of(args), groups)
     _check_appended_keys(parsed, cfg, groups)
     choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
     with open_dict(cfg):
@@ -309,6 +310,51 @@ def check_command(command: str, args: list[str]) -> list[str]:
     if check is not None:
         check(cfg, choices=choices, sweeping=sweeping)
     return args
+
+
+def _without_config_dir(argv: list[str]) -> list[str]:
+    """``argv`` without ``--config-dir DIR`` / ``-cd DIR`` / ``--config-dir=DIR`` (Hydra flags)."""
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in ("--config-dir", "-cd") and i + 1 < len(argv):
+            i += 2
+            continue
+        if not argv[i].startswith("--config-dir="):
+            out.append(argv[i])
+        i += 1
+    return out
+
+
+def _searchpath_of(argv: list[str]) -> list[str]:
+    """``--config-dir`` folders as the ``hydra.searchpath`` override the checks compose with (the
+    app gets the flag itself); none when the command line sets hydra.searchpath already."""
+    if any(a.lstrip("+").startswith("hydra.searchpath=") for a in argv):
+        return []
+    dirs, i = [], 0
+    while i < len(argv):
+        if argv[i] in ("--config-dir", "-cd") and i + 1 < len(argv):
+            dirs.append(argv[i + 1])
+            i += 1
+        elif argv[i].startswith("--config-dir="):
+            dirs.append(argv[i].split("=", 1)[1])
+        i += 1
+    from pathlib import Path
+
+    return [f"hydra.searchpath=[{','.join('file://' + str(Path(d).expanduser().absolute()) for d in dirs)}]"] if dirs else []
+
+
+def _config_dir_first(argv: list[str]) -> list[str]:
+    """``--config-dir DIR`` (``-cd DIR``, ``--config-dir=DIR``) moved before the overrides: Hydra's
+    argument parser takes it only there (after an override it is "unrecognized")."""
+    front, rest, i = [], [], 0
+    while i < len(argv):
+        if argv[i] in ("--config-dir", "-cd") and i + 1 < len(argv):
+            front += argv[i:i + 2]
+            i += 2
+            continue
+        (front if argv[i].startswith("--config-dir=") else rest).append(argv[i])
+        i += 1
+    return front + rest
 
 
 # ------------------------------------------------------------------------------ errors
@@ -479,6 +525,9 @@ def _dispatch(argv: list[str], program: str, verbosity: str | None = None) -> No
         return
     dry = CHECK_FLAG in argv
     argv = [a for a in argv if a != CHECK_FLAG]
+    from freeflyer.pipelines.robots import absolute_robot_args
+
+    argv = absolute_robot_args(_config_dir_first(argv))   # robot=<file>: absolute, ~ expanded
     question = any(a in _QUESTION_FLAGS or a.startswith("--info") for a in argv)
     if not question:
         argv = check_command(command, argv)

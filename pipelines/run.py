@@ -60,10 +60,14 @@ def check_objective(cfg: DictConfig) -> None:
         raise ValueError(f"objective.metric: {metric!r} is not a numeric run-table column (have {', '.join(columns)})")
 
 
-def robot_source(choices: dict | None, cfg: DictConfig) -> str:
-    """How error messages name the robot: the file of the ``robot`` config group choice
-    (``conf/robot/<choice>.yaml``), not the ``name`` inside it."""
+def _choice_source(choices: dict | None, cfg: DictConfig) -> str:
+    """How the checks' messages name the robot: the file of the ``robot`` choice (a robot file
+    given by its path, else ``conf/robot/<choice>.yaml``), not the ``name`` inside it."""
+    from freeflyer.pipelines.robots import is_robot_path
+
     choice = (choices or {}).get("robot")
+    if choice and is_robot_path(str(choice)):
+        return str(choice)
     if choice:
         return f"conf/robot/{choice}.yaml"
     return f"conf/robot ({cfg.robot.get('name', '?')})"
@@ -98,7 +102,7 @@ def check_config(cfg: DictConfig, *, choices: dict | None = None, sweeping: bool
     robot = plain.get("robot")
     if not isinstance(robot, dict):
         return  # a robot named by a path: read and checked by the run itself
-    desc = parse_robot(robot, source=robot_source(choices, cfg))
+    desc = parse_robot(robot, source=_choice_source(choices, cfg))
     n_outputs = (3 if desc.planar else 6) + desc.n_joints
     sc = plain.get("scenario") or {}
     if sc.get("robot") not in (None, desc.name):  # first: a scenario of another robot has other vector lengths
@@ -116,6 +120,21 @@ def check_config(cfg: DictConfig, *, choices: dict | None = None, sweeping: bool
                              f"(expected {ident}; build it with freeflyer fmu robot=...)")
 
 
+def robot_source(cfg: DictConfig) -> str | None:
+    """Where the run's robot was read from (the run record's ``robot_source``), from Hydra's
+    record of the robot choice and its config sources; None outside a Hydra run of ``run``."""
+    from freeflyer.pipelines.robots import robot_source as find_source
+
+    try:
+        runtime = HydraConfig.get().runtime
+    except ValueError:  # not inside a Hydra app (the library, a test composing by hand)
+        return None
+    choice = runtime.choices.get("robot")
+    if choice is None:   # composed outside the run app (the main job's workers): the built-ins
+        return f"conf/robot/{cfg.robot.name}.yaml" if "robot" in cfg else None
+    return find_source(str(choice), OmegaConf.to_container(runtime.config_sources))
+
+
 def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None = None, t0: float | None = None,
             plain: dict | None = None, source: str | None = None) -> dict:
     """Run one maneuver and record it under ``root``; returns the run's info (status, message,
@@ -130,9 +149,11 @@ def execute(cfg: DictConfig, root: Path, *, overrides=(), log_path: str | None =
         from freeflyer.fmu.builder import cached_fmu
 
         fmu_path = cfg.sim.fmu or cached_fmu(plain["robot"], version=2)
-    frame, info = run_maneuver(plain, robot_source=source or robot_source(None, cfg), fmu_path=fmu_path)
+    source = source or robot_source(cfg)
+    frame, info = run_maneuver(plain, robot_source=source or f"conf/robot ({cfg.robot.name})", fmu_path=fmu_path)
     record, row = records.write_run(root, plain, frame, info, overrides=overrides, log_path=log_path,
-                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg))
+                                    wall_time_s=time.perf_counter() - t0, config_yaml=OmegaConf.to_yaml(cfg),
+                                    robot_source=source)
     return {**info, "record": record, "row": row}
 
 
@@ -142,7 +163,8 @@ def record_failure(cfg: DictConfig | None, root: Path, status: str, message: str
     plain = None if cfg is None else OmegaConf.to_container(cfg, resolve=True)
     record = records.write_failure(root, overrides, status, message, plain, log_path=log_path,
                                    config_yaml="" if cfg is None else OmegaConf.to_yaml(cfg),
-                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0)
+                                   wall_time_s=math.nan if t0 is None else time.perf_counter() - t0,
+                                   robot_source=None if cfg is None else robot_source(cfg))
     return {"status": status, "message": message, "record": record}
 
 
@@ -243,7 +265,7 @@ def main(cfg: DictConfig) -> float | None:
 def _task(cfg: DictConfig, hc, root: Path, overrides: list[str], sweeping: bool) -> float | None:
     try:
         info = run_job(cfg, root, sweeping=sweeping, overrides=overrides, log_path=_log_path(),
-                       source=robot_source(dict(hc.runtime.choices), cfg))
+                       source=robot_source(cfg))
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         _discard_empty_run_dir(root)

@@ -42,6 +42,8 @@ __all__ = [
     "Appendage",
     "RobotDescription",
     "parse_robot",
+    "load_description",
+    "read_robot_yaml",
 ]
 
 _INERTIA_REL_TOL = 1e-12
@@ -447,3 +449,9 @@ def load_description(path: str | Path) -> RobotDescription:
     """Read and validate a robot YAML file; every error is one line naming ``path``."""
     data = read_yaml(path, "robot file")
     return parse_robot(data, source=str(path))
+
+
+def read_robot_yaml(path: str | Path) -> Any:
+    """The parsed content of a robot YAML file (not yet validated); one-line ValueError naming
+    the file when it cannot be read, is not text or is not YAML (:func:`read_yaml`)."""
+    return read_yaml(path, "robot file")

@@ -6,7 +6,11 @@
 """
 from __future__ import annotations
 
+import contextlib
 import logging
+import resource
+import sys
+import time
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Mapping
@@ -19,7 +23,8 @@ from freeflyer.model.description import RobotDescription, load_description, pars
 from freeflyer.model.dynamics import Layout, derive_functions, mass_parameters
 from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_euler, np_matrix_to_quat, np_quat_to_matrix
 
-__all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR"]
+__all__ = ["Robot", "load_robot", "builtin_robot_names", "BUILTIN_ROBOT_DIR", "ROBOT_FILE_READERS", "robot_file_mapping",
+           "parse_robot_file"]
 
 def _builtin_robot_dir() -> Path:
     """The one copy of the built-in robot YAMLs, the config group ``robot``: freeflyer/conf/robot
@@ -37,13 +42,64 @@ def builtin_robot_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_ROBOT_DIR.glob("*.yaml"))
 
 
+def _yaml_mapping(path: Path):
+    from freeflyer.model.description import read_robot_yaml
+
+    return read_robot_yaml(path)
+
+
+def _urdf_mapping(path: Path):
+    from freeflyer.model.urdf import read_urdf_mapping
+
+    return read_urdf_mapping(path)
+
+
+def _urdf_parse(mapping, source: str) -> RobotDescription:
+    from freeflyer.model.urdf import parse_urdf_mapping
+
+    return parse_urdf_mapping(mapping, source)
+
+
+# Robot files by suffix: (reader: the file's content as a robot mapping -- the keys of a robot
+# YAML --, validator of that mapping). One table for load_robot and the pipelines' robot=<file>.
+ROBOT_FILE_READERS = {".yaml": (_yaml_mapping, parse_robot), ".yml": (_yaml_mapping, parse_robot),
+                      ".urdf": (_urdf_mapping, _urdf_parse)}
+
+
+def robot_file_mapping(path: str | Path) -> Any:
+    """The robot mapping a robot file holds (YAML as written, URDF converted); not yet validated.
+
+    Raises
+    ------
+    ValueError
+        One line: no such file, a suffix that is not a robot file's, unreadable or not representable.
+    """
+    path = Path(path).expanduser()
+    reader = ROBOT_FILE_READERS.get(path.suffix.lower())
+    if reader is None:
+        raise ValueError(f"{path}: not a robot file (a robot is a {', '.join(ROBOT_FILE_READERS)} file)")
+    if not path.is_file():
+        what = "it is a folder" if path.is_dir() else "no such file"
+        raise ValueError(f"{path}: cannot read robot file ({what}; give a robot {', '.join(ROBOT_FILE_READERS)} file)")
+    return reader[0](path)
+
+
+def parse_robot_file(path: str | Path, source: str | None = None) -> RobotDescription:
+    """The validated description of a robot file (:data:`ROBOT_FILE_READERS`); one-line ValueError."""
+    path = Path(path).expanduser()
+    mapping = robot_file_mapping(path)
+    return ROBOT_FILE_READERS[path.suffix.lower()][1](mapping, source or str(path))
+
+
 def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "auto", source: str | None = None) -> "Robot":
-    """A built-in robot by name, a robot YAML file, or a robot mapping.
+    """A built-in robot by name, a robot YAML or URDF file, or a robot mapping.
 
     Parameters
     ----------
     name_or_path : str, Path or mapping
-        ``"pm_planar_3arm"``, ``"uy_3dof"``, a path to a YAML file, or the parsed mapping.
+        ``"pm_planar_3arm"``, ``"uy_3dof"``, a path to a ``.yaml`` / ``.yml`` / ``.urdf`` file
+        (:data:`ROBOT_FILE_READERS`; ``~`` expanded, relative to the current folder), or the
+        parsed mapping.
     backend : {"auto", "compiled", "casadi"}
         ``compiled`` emits C and loads it (fast; needs a C compiler), ``casadi``
         evaluates the SX graph, ``auto`` compiles when a compiler exists.
@@ -51,9 +107,9 @@ def load_robot(name_or_path: str | Path | Mapping[str, Any], *, backend: str = "
     if isinstance(name_or_path, Mapping):
         desc = parse_robot(name_or_path, source=source or "<dict>")
     else:
-        path = Path(name_or_path)
-        if path.suffix in (".yaml", ".yml") or path.exists():
-            desc = load_description(path)
+        path = Path(name_or_path).expanduser()
+        if path.suffix.lower() in ROBOT_FILE_READERS or path.exists() or "/" in str(name_or_path):
+            desc = parse_robot_file(path, source)
         else:
             candidate = BUILTIN_ROBOT_DIR / f"{name_or_path}.yaml"
             if not candidate.exists():
@@ -771,9 +827,10 @@ def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
                 else:
                     try:
                         compiler = codegen.find_compiler()
-                        symbolic = derive_functions(desc)
-                        entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler),
-                                           "compiled", symbolic)
+                        with _build_notice(desc):
+                            symbolic = derive_functions(desc)
+                            entry = _ModelCode(desc, codegen.build_library(symbolic, prefix, key[0], compiler),
+                                               "compiled", symbolic)
                     except codegen.CompilerError as exc:
                         if backend == "compiled":
                             raise codegen.CompilerError(f"backend='compiled': {exc}") from None
@@ -786,6 +843,26 @@ def _model_code(desc: RobotDescription, backend: str) -> _ModelCode:
         _CODE_CACHE.clear()
     _CODE_CACHE[key] = entry
     return entry
+
+
+@contextlib.contextmanager
+def _build_notice(desc: RobotDescription):
+    """One line on stderr before a robot's model is derived and compiled (a first run of a new
+    robot takes seconds to minutes; a cached one is loaded in milliseconds) and one after, with the
+    wall and CPU time (this process and the compiler processes)."""
+    dof = Layout(desc.planar, desc.n_joints).nv
+    print(f"freeflyer: compiling robot {desc.name!r} ({dof} DOF) into {codegen.cache_dir()} "
+          f"(once; later runs load it)", file=sys.stderr, flush=True)
+    wall, cpu = time.perf_counter(), _cpu_seconds()
+    yield
+    print(f"freeflyer: compiled robot {desc.name!r} ({dof} DOF) in {time.perf_counter() - wall:.1f} s "
+          f"({_cpu_seconds() - cpu:.1f} s CPU, compiler included)", file=sys.stderr, flush=True)
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished child processes (the C compiler)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def _geometry_key(desc: RobotDescription) -> str:
