@@ -48,6 +48,7 @@ class ReportConf:
     results: Optional[str] = MISSING
     out: Optional[str] = MISSING
     gif_frames: int = 48
+    on_error: str = "raise"        # raise | skip (damaged runs), checked by the report app
 
 
 def register_app_schemas() -> None:

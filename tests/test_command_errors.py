@@ -160,7 +160,7 @@ def test_zero_principal_moment_is_refused_like_a_negative_one():
     (b"- 1\n- 2\n", "<root>: robot description must be a mapping (got list)"),
     (b"planar: true\n", "name: missing key"),
     (b"", "<root>: empty robot description"),
-    (None, "is a directory, not a robot file"),
+    (None, "(it is a folder"),
     ("chmod", "cannot read robot file"),
 ])
 def test_robot_file_faults_are_one_line_naming_the_file(tmp_path, content, expected):
