@@ -15,6 +15,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from freeflyer.fmu.builder import FMUBuildError, build_fmu, model_identifier, parse_version, resolve_robot
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.app_schemas import register_app_schemas
+
+register_app_schemas()
 
 
 def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
@@ -30,8 +33,38 @@ def execute(cfg: DictConfig, run_dir: Path | None = None) -> Path:
     return build_fmu(robot, out, version, rtol=cfg.fmu.rtol, atol=cfg.fmu.atol, cc=cfg.fmu.cc)
 
 
+def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> None:
+    """The command's checks before Hydra runs (:func:`freeflyer.cli.check_command`): version,
+    tolerances, output path and compiler; the robot is read (not compiled)."""
+    import math
+
+    from freeflyer.fmu.builder import check_output_path, find_compiler
+
+    parse_version(cfg.fmu.version)
+    for key in ("rtol", "atol"):
+        value = cfg.fmu[key]
+        if not (math.isfinite(value) and 0 < value < 1):
+            raise FMUBuildError(f"fmu.{key}: must be in (0, 1) (got {value})")
+    if cfg.fmu.out is not None:
+        check_output_path(cfg.fmu.out)
+    find_compiler(cfg.fmu.cc)
+    robot = OmegaConf.to_container(cfg.robot, resolve=True)
+    choice = (choices or {}).get("robot")
+    from freeflyer.model.description import parse_robot
+
+    if isinstance(robot, dict):  # a robot given as a file path is read by the build itself
+        parse_robot(robot, source=f"conf/robot/{choice}.yaml" if choice else "robot")
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="fmu")
 def main(cfg: DictConfig) -> None:
+    from freeflyer.cli import one_line_errors
+
+    with one_line_errors():  # an unwritable folder, a full disk, a bad file: one line and its exit status
+        _main(cfg)
+
+
+def _main(cfg: DictConfig) -> None:
     try:
         path = execute(cfg, Path(HydraConfig.get().runtime.output_dir))
     except ValueError as exc:  # FMUBuildError is a ValueError

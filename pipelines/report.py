@@ -21,6 +21,9 @@ from omegaconf import DictConfig, OmegaConf
 from freeflyer.report import dataset_problems, render_report
 from freeflyer.results.dataset import DatasetError
 from freeflyer.pipelines import CONF_DIR
+from freeflyer.pipelines.app_schemas import register_app_schemas
+
+register_app_schemas()
 
 
 ON_ERROR = ("raise", "skip")
@@ -45,6 +48,11 @@ def check_settings(cfg: DictConfig) -> tuple[Path, Path, int]:
     return results, out, frames
 
 
+def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> None:
+    """The command's checks before Hydra runs (:func:`freeflyer.cli.check_command`)."""
+    check_settings(cfg)
+
+
 def _stamp(out: Path, results: Path) -> None:
     """``out/STAMP``: the commit and the command line (with its overrides) of this report."""
     from hydra.core.hydra_config import HydraConfig
@@ -56,6 +64,13 @@ def _stamp(out: Path, results: Path) -> None:
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")
 def main(cfg: DictConfig) -> None:
+    from freeflyer.cli import one_line_errors
+
+    with one_line_errors():  # an unwritable folder, a full disk, a bad file: one line and its exit status
+        _main(cfg)
+
+
+def _main(cfg: DictConfig) -> None:
     try:
         results, out, frames = check_settings(cfg)
     except ValueError as exc:

@@ -85,7 +85,7 @@ class ScenarioConf:
     arms: Optional[list[str]] = None         # capture: the two capturing arms (+x grasp first); slew: EEs tracked
     pointing: Optional[list[str]] = None     # antennas whose attitude / boresight is held inertially
     # joint_motion (U&Y A1, A2)
-    waypoints_deg: Optional[list[list[float]]] = None
+    waypoints_deg: Optional[list[Any]] = None   # lists of joint angles (deg); Any: OmegaConf refuses ints in nested float lists; checked by the kind
     segment_durations: Optional[list[float]] = None
     # line (U&Y B, C1, C2)
     initial_joints_deg: Optional[list[float]] = None   # null: the robot's home joints

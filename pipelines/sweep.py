@@ -239,11 +239,15 @@ def finish(plans: Sequence[JobPlan], root: Path, outcomes: dict[int, tuple]) -> 
     """After the launcher: record launched runs that left no record (``outcomes``: plan index ->
     (exception or None, log path)), then :func:`summarize`."""
     recorded = _recorded(root)
+    from freeflyer.results.claims import held_by_live_process
+
     # a launched run left no record, or only the one it had before this sweep (an error of an
     # earlier sweep, its element killed again at the time limit before reaching it): the newer
-    # outcome replaces the older record
+    # outcome replaces the older record -- unless an identical concurrent sweep is running it
+    # now (its claim): that sweep records it
     missing = [(i, p) for i, p in enumerate(plans) if i in outcomes and
-               (p.run not in recorded or (p.before is not None and _stat_key(p.record) == p.before))]
+               (p.run not in recorded or (p.before is not None and _stat_key(p.record) == p.before))
+               and not (p.record is not None and held_by_live_process(p.record))]
     for i, plan in missing:
         _record_unfinished(root, plan, *outcomes[i])
     return summarize(plans, root, _recorded(root) if missing else recorded)

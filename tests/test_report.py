@@ -29,16 +29,16 @@ UNIT = re.compile(r"\(.+\)\s*$")   # every axis label ends with its unit in pare
 # selected by their config values, never by where their files are.
 RUNS = [
     ("scenario=pm_capture/controller=mb1/uncertainty.level=0.1",
-     ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "sim.t_final=13"]),
+     ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0.1", "sim.t_final=15"]),
     ("scenario=pm_capture/controller=tj/uncertainty.level=0.1",
-     ["scenario=pm_capture", "controller=tj", "uncertainty.level=0.1", "sim.t_final=13"]),
-    ("misc/run_a", ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0", "sim.t_final=13"]),
-    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=6"]),
-    ("scenario=pm_3d_singularity/controller=mb2", ["scenario=pm_3d_singularity", "controller=mb2", "sim.t_final=6"]),
-    ("scenario=uy_capture", ["scenario=uy_capture", "sim.t_final=3"]),
+     ["scenario=pm_capture", "controller=tj", "uncertainty.level=0.1", "sim.t_final=15"]),
+    ("misc/run_a", ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0", "sim.t_final=15"]),
+    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=9.5"]),
+    ("scenario=pm_3d_singularity/controller=mb2", ["scenario=pm_3d_singularity", "controller=mb2", "sim.t_final=9.5"]),
+    ("scenario=uy_capture", ["scenario=uy_capture", "sim.t_final=10"]),
     # beyond the arm's reach: the run pipeline records it as failed (as in a sweep)
     ("scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]",
-     ["scenario=uy_capture", "sim.t_final=3", "scenario.target_offset=[20.0,0.0,0.0]"]),
+     ["scenario=uy_capture", "sim.t_final=10", "scenario.target_offset=[20.0,0.0,0.0]"]),
 ]
 TABLE1 = {"rows": [{"N": 2, "tj_us": 5.0, "mb1_us": 9.0}, {"N": 4, "tj_us": 8.0, "mb1_us": 30.0},
                    {"N": 8, "tj_us": 15.0, "mb1_us": 140.0}],   # input of the rendering, not a result
@@ -127,7 +127,7 @@ def test_fig7_lines_are_the_runs_data(df):
     for ctrl, label in (("mb1", "MB1"), ("tj", "TJ")):
         run = _run(df, scenario__name="pm_capture", controller__name=ctrl, uncertainty__level=0.1)
         t, e_mm = _line(a, label)
-        assert t[0] == 0.0 and t[-1] == pytest.approx(13.0)
+        assert t[0] == 0.0 and t[-1] == pytest.approx(15.0)
         np.testing.assert_allclose(e_mm, run["ee_pos_err_arm1_ee"].to_numpy() * 1e3)
         t, fy = _line(b, f"{label}: f_y")
         np.testing.assert_allclose(fy, run["u_f_y"].to_numpy())
@@ -191,7 +191,7 @@ def test_fig2_attitude_error_through_the_singularity(df):
         np.testing.assert_allclose(beta, np.degrees(run["beta"].to_numpy()))
         t, cond = _line(c, label)
         np.testing.assert_allclose(cond, run["S0_cond"].to_numpy())
-    assert _line(a, "MB2")[0][-1] == pytest.approx(6.0)
+    assert _line(a, "MB2")[0][-1] == pytest.approx(9.5)
     assert _line(a, "MB1 (failed)")[0][-1] < 4.75   # MB1 stopped at the singularity
     t, beta = _line(b, "β desired")
     assert beta[t < 4.7].max() < 90.0 < beta[t > 4.8].min()   # the slew crosses beta = 90 deg at 4.75 s
@@ -214,7 +214,7 @@ def test_uy_fig5_line_and_rates(df):
     assert np.sqrt((x - xd) ** 2 + (y - yd) ** 2 + (z - zd) ** 2).max() <= 1e-6   # U&Y B: on the line
     assert np.ptp(zd) > 0.01   # the line leaves the x-y plane, which a 2-D projection would hide
     t, speed = _line(b, "end effector")
-    assert t[-1] == pytest.approx(3.0) and 0.0 < speed.max() < 1.0
+    assert t[-1] == pytest.approx(10.0) and 0.0 < speed.max() < 1.0
     assert [ln.get_label() for ln in _data_lines(c)] == ["joint1", "joint2", "joint3"]
     assert c.get_ylabel() == "joint rate (deg/s)" and d.get_ylabel() == "base rotation (deg)"
 

@@ -47,14 +47,17 @@ def numbers(value, key, size=None, what="numbers") -> np.ndarray:
 
 
 def positive(value, key, allow_zero=False) -> np.ndarray:
-    """``value`` (a number or list) as a float array, each > 0 (or >= 0); one-line ValueError otherwise."""
+    """``value`` (a number or list) as a float array, each finite and > 0 (or >= 0); one-line
+    ValueError otherwise (a string or a boolean is not a number)."""
+    bound = ">= 0" if allow_zero else "> 0"
     try:
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
+        arr = None if isinstance(value, (str, bytes, bool)) else np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError):
-        raise ValueError(f"{key}: must be {'>= 0' if allow_zero else '> 0'} (got {value!r})") from None
-    bad = arr < 0 if allow_zero else arr <= 0
-    if not np.all(np.isfinite(arr)) or np.any(bad):
-        raise ValueError(f"{key}: must be {'>= 0' if allow_zero else '> 0'} (got {value})")
+        arr = None
+    if arr is None or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{key}: must be a finite number {bound} (got {value!r})")
+    if np.any(arr < 0 if allow_zero else arr <= 0):
+        raise ValueError(f"{key}: must be {bound} (got {value})")
     return arr
 
 
@@ -82,10 +85,16 @@ class ScenarioKind(ABC):
     name : ClassVar[str] -- the kind's short name, for messages (``capture``)
     controller_level : ClassVar[str] -- the controllers it runs (:data:`freeflyer.control.protocol.COMMAND_LEVELS`):
         ``generalized_force`` or ``joint_rate``
+    task_ends_at_t_f : ClassVar[bool] -- its task ends at ``scenario.t_f``: a run that stops before is ``missed``
+    task_starts_with_capture : ClassVar[bool] -- a capture: a run that ends in the chase is ``missed``
     """
 
     name: ClassVar[str] = "scenario"
     controller_level: ClassVar[str] = "generalized_force"
+    # The "missed" rule's timing (freeflyer.scenarios.maneuver.unfinished_task): a task that ends at
+    # scenario.t_f is missed by a run that stops before it; a capture also by one that never left the chase.
+    task_ends_at_t_f: ClassVar[bool] = False
+    task_starts_with_capture: ClassVar[bool] = False
 
     def __init__(self, cfg: Mapping[str, Any]):
         self.cfg = cfg

@@ -104,6 +104,8 @@ class _Capture(ClosedLoopKind):
     """Chase and capture of a drifting target with two arms, P&M §IV (planar or spatial)."""
 
     name = "capture"
+    task_ends_at_t_f = True
+    task_starts_with_capture = True
     planar: bool = True
 
     @property
@@ -155,6 +157,9 @@ class PlanarCapture(_Capture):
     def validate(self) -> None:
         super().validate()
         sc = self.settings
+        if sc.get("target_omega") is not None:
+            raise ValueError("scenario.target_omega: a tumbling target is a spatial capture's (this capture is "
+                             f"planar; got {sc['target_omega']!r}); leave it null")
         if sc.get("target_dv") is not None:
             numbers(sc["target_dv"], "scenario.target_dv", 2, "velocity components (m/s)")
         if sc.get("target_dv_time") is not None:
@@ -227,6 +232,7 @@ class AttitudeSlew(ClosedLoopKind):
     boresight; null: every 3-joint / 2-joint appendage; any other appendage is braked."""
 
     name = "slew"
+    task_ends_at_t_f = True
 
     def validate(self) -> None:
         sc = self.settings
@@ -310,6 +316,7 @@ class StraightLine(RateKind):
     the rate-level controller, from ``scenario.initial_joints_deg`` (null: the robot's home)."""
 
     name = "line"
+    task_ends_at_t_f = True
 
     def validate(self) -> None:
         sc = self.settings

@@ -109,19 +109,39 @@ def _validate_sim(cfg: Mapping[str, Any], sc: Mapping[str, Any], rate_level: boo
 
 
 def _check_fmu_file(path) -> None:
-    """sim.fmu names an FMU: a readable zip archive holding modelDescription.xml."""
+    """sim.fmu names an FMU: a readable zip archive holding a well-formed modelDescription.xml."""
+    fmu_robot_name(path)
+
+
+def fmu_robot_name(path) -> str | None:
+    """The co-simulation ``modelIdentifier`` of the FMU at ``path`` (``freeflyer_<robot>`` for the
+    FMUs freeflyer builds; None when it declares none); one-line ValueError when ``path`` is not
+    a readable FMU (missing, a directory, not a zip, no or garbage modelDescription.xml)."""
     import zipfile
+    import xml.etree.ElementTree as ET
     from pathlib import Path
 
     p = Path(str(path)).expanduser()
+    if p.is_dir():
+        raise ValueError(f"sim.fmu={path}: is a directory, not an .fmu file")
     if not p.is_file():
         raise ValueError(f"sim.fmu={path}: no such file (give a .fmu, or leave sim.fmu null to build the robot's FMU)")
     try:
         with zipfile.ZipFile(p) as z:
             if "modelDescription.xml" not in z.namelist():
                 raise ValueError(f"sim.fmu={path}: not an FMU (the archive has no modelDescription.xml)")
+            xml = z.read("modelDescription.xml")
     except (zipfile.BadZipFile, OSError) as exc:
         raise ValueError(f"sim.fmu={path}: not an FMU (not a zip archive: {exc})") from None
+    try:
+        root = ET.fromstring(xml)
+    except ET.ParseError as exc:
+        raise ValueError(f"sim.fmu={path}: not an FMU (modelDescription.xml is not valid XML: {exc})") from None
+    cosim = root.find("CoSimulation")
+    if root.tag != "fmiModelDescription" or cosim is None:
+        raise ValueError(f"sim.fmu={path}: not a co-simulation FMU (modelDescription.xml has no "
+                         "fmiModelDescription/CoSimulation)")
+    return cosim.get("modelIdentifier")
 
 
 def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
@@ -146,7 +166,8 @@ def run_maneuver(cfg: Mapping[str, Any], robot_source: str = "<config>",
         return controller_cls.from_config(controller_model, cfg["controller"], context)
 
     frame, info = kind.run(plant, model, make_controller, fmu_path=fmu_path)
-    return frame, _with_task_outcome(info, frame, kind.task_tolerances(plant))
+    return frame, _with_task_outcome(info, frame, kind.task_tolerances(plant),
+                                     unfinished_task(kind, cfg, frame, info))
 
 
 def build_closed_loop(cfg: Mapping[str, Any], plant, model=None):
@@ -171,11 +192,43 @@ def task_tolerances(cfg: Mapping[str, Any], plant) -> dict[str, float]:
     return kind.task_tolerances(plant)
 
 
-def _with_task_outcome(info: dict[str, Any], frame: pd.DataFrame, tolerances: Mapping[str, float]) -> dict[str, Any]:
-    """Status ``missed`` (with the final errors in the message) for an ``ok`` run whose final
-    task errors exceed ``tolerances``."""
+def unfinished_task(kind: ScenarioKind, cfg: Mapping[str, Any], frame: pd.DataFrame,
+                    info: Mapping[str, Any]) -> str | None:
+    """Why a run of a task scenario did not finish its task, or None.
+
+    A kind whose task ends at ``scenario.t_f`` (:attr:`ScenarioKind.task_ends_at_t_f`: the
+    capture's arrival at the grasp points, the end of the line, the final attitude of the slew)
+    must reach it with its last sample (within half an output interval, the sampling's
+    resolution); a capture (:attr:`ScenarioKind.task_starts_with_capture`) must have entered its
+    capture phase (an arm's ``capture_start``) by its end: ``sim.t_final=2`` on pm_capture ends in
+    the chase, and a capture that never happened is not a success."""
+    if not kind.task_ends_at_t_f or frame.empty or "t" not in frame:
+        return None
+    t_end = float(frame["t"].iloc[-1])
+    t_f = float(cfg["scenario"]["t_f"])
+    half_sample = 0.5 / float(cfg["sim"]["output_rate"])
+    if kind.task_starts_with_capture:
+        starts = (info.get("capture_start") or {}).values()
+        if not [t for t in starts if t <= t_end + half_sample]:
+            first = min(starts, default=None)
+            when = f"at t = {first:.3f} s" if first is not None else "never (no arm reaches its grasp point)"
+            return (f"task not started: the run ended at t = {t_end:.3f} s in the chase; the capture phase "
+                    f"starts {when} (sim.t_final too short?)")
+    if t_end < t_f - half_sample:
+        return (f"task not finished: the run ended at t = {t_end:.3f} s, before the {kind.name} ends at "
+                f"scenario.t_f = {t_f:g} s (sim.t_final too short?)")
+    return None
+
+
+def _with_task_outcome(info: dict[str, Any], frame: pd.DataFrame, tolerances: Mapping[str, float],
+                       unfinished: str | None = None) -> dict[str, Any]:
+    """Status ``missed`` for an ``ok`` run that ended before its task did (``unfinished``, from
+    :func:`unfinished_task`), or whose final task errors exceed ``tolerances`` (the final errors
+    in the message)."""
     if info["status"] != "ok" or frame.empty:
         return info
+    if unfinished:
+        return {**info, "status": "missed", "message": unfinished}
     misses = []
     for column, limit in tolerances.items():
         if column not in frame:
