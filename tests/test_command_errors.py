@@ -57,7 +57,7 @@ def _one_line_refusal(code, err, key):
     (["run", "+sim.foo=1"], "sim.foo: unknown key"),                                     # also with +
     (["run", "sim.output_rate=abc"], "sim.output_rate: must be a number"),              # wrong types
     (["run", "uncertainty.seed=1.5"], "uncertainty.seed: must be an integer"),
-    (["run", "controller.kp=5"], "controller.kp: must be a list"),
+    (["run", "controller.kp=5"], "controller.kp: "),   # gains are a mapping of output groups (GainsConf)
     (["run", "retry_failed=maybe"], "retry_failed: must be true or false"),
     (["run", "controller=mb9"], "controller: unknown controller 'mb9'"),
     (["run", "sim.t_final=[1"], "sim.t_final=[1: not a valid override"),               # override syntax
@@ -80,7 +80,7 @@ def test_a_refused_run_creates_no_folder_and_compiles_nothing(tmp_path, capsys, 
     import freeflyer.model.robot as robot_module
 
     monkeypatch.setattr(robot_module.Robot, "__init__", lambda *a, **k: pytest.fail("a model was built"))
-    for argv, key in ((["run", "robot=pm_spatial_2arm"], "scenario.robot: scenario 'pm_capture' needs robot"),
+    for argv, key in ((["run", "robot=pm_spatial_2arm"], "robot 'pm_spatial_2arm' cannot run scenario pm_capture: needs a planar robot"),
                       (["run", "scenario.x_obj0=[3.0]"], "scenario.x_obj0: needs 2 coordinates"),
                       (["run", "sim.t_final=inf"], "sim.t_final: must be a finite number > 0")):
         code, err, _ = _command(capsys, monkeypatch, tmp_path, *argv)

@@ -148,8 +148,8 @@ def _freeflyer(args, cwd: Path, timeout=900) -> subprocess.CompletedProcess:
 
 def _readme_block(tag: str) -> str:
     text = (REPO / "README.md").read_text()
-    m = re.search(rf"<!-- example:{tag} -->\s*```bash\n(.*?)```", text, re.S)
-    assert m, f"README has no bash block marked example:{tag}"
+    m = re.search(rf"<!-- test: {tag} -->\s*```bash\n(.*?)```", text, re.S)   # <!-- test: own-controller -->, <!-- test: own-scenario -->
+    assert m, f"README has no bash block marked test: {tag}"
     return m.group(1)
 
 
@@ -199,15 +199,18 @@ def test_user_controller_statuses_in_a_sweep_match_the_builtins(tmp_path):
     for _, row in table.iterrows():
         mode = yaml.safe_load(row.config)["controller"]["params"]["mode"]
         status[mode] = (row.status, row.message)
-    assert {m: s for m, (s, _) in status.items()} == {"ok": "ok", "fail": "failed", "crash": "error", "nonfinite": "failed"}
+    # 0.5 s ends in pm_capture's chase: a controller that runs to the end is recorded missed (the
+    # task not started), as mb1 is; failures keep their own statuses
+    assert {m: s for m, (s, _) in status.items()} == {"ok": "missed", "fail": "failed", "crash": "error",
+                                                     "nonfinite": "failed"}
     assert "probe gave up" in status["fail"][1]
     assert "KeyError" in status["crash"][1] and "probe bug" in status["crash"][1]
     assert "not finite" in status["nonfinite"][1]
 
-    ok_run = table[table.status == "ok"].run.iloc[0]
+    ok_run = table[table.status == "missed"].run.iloc[0]
     user = pd.concat(pd.read_parquet(p) for p in (tmp_path / "sw" / "samples").rglob(f"{ok_run}.parquet"))
     builtin, info = run_maneuver(compose_run(["controller=mb1", "sim.t_final=0.5"]))
-    assert info["status"] == "ok"
+    assert info["status"] == "missed" and "task not started" in info["message"]
     cols = [c for c in builtin.columns if c.startswith(("q_", "v_", "u_"))]
     np.testing.assert_array_equal(user.sort_values("t")[cols].to_numpy(float), builtin[cols].to_numpy(float))
 
@@ -314,7 +317,7 @@ def test_pm_spatial_capture_on_a_robot_with_two_6_joint_arms():
     """Position capture with 6-joint arms: the hand placed by the first three joints, the wrist
     held at home (the square output Jacobian of Eq. 21 without orientation control); both hands
     end on their grasp points of the tumbling target."""
-    cfg = compose_run(["scenario=pm_spatial_capture", "controller=mb1", "sim.t_final=12"])
+    cfg = compose_run(["scenario=pm_spatial_capture", "controller=mb1", "sim.t_final=15"])   # to t_f: else missed
     cfg["robot"] = _robot(TWO_SIX_DOF_SPATIAL)
     kind, _ = validate_settings(cfg)
     assert kind.roles == (("port", "starboard"), (), ())

@@ -111,7 +111,7 @@ def test_every_block_is_run_or_says_why_not():
             problems.append(f"{b.where}: a skip needs a reason (<!-- skip: why -->)")
         if b.marker not in (None, "skip", "ci-overrides", "query", "test"):
             problems.append(f"{b.where}: unknown marker {b.marker!r}")
-        if b.lang == "bash" and b.marker != "skip":
+        if b.lang == "bash" and b.marker not in ("skip", "test"):   # a test: block is run by its own test
             for cmd in commands(b.code):
                 if not cmd.startswith("freeflyer "):
                     problems.append(f"{b.where}: {cmd.split()[0]}: only freeflyer commands run here (skip it, with a reason)")
@@ -143,11 +143,11 @@ def env():
 
 @pytest.fixture(scope="module")
 def results_dir(tmp_path_factory, env):
-    """One short run: the ``DIR`` the README's examples read."""
+    """One run (to the capture's t_f: a shorter one is missed): the ``DIR`` the README's examples read."""
     root = tmp_path_factory.mktemp("dir")
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(root)
-        code, output = run_command(f"freeflyer -q run scenario=pm_capture controller=tj sim.t_final=0.5 "
+        code, output = run_command(f"freeflyer -q run scenario=pm_capture controller=tj sim.t_final=15 "   # to t_f: else missed
                                    f"hydra.run.dir={root}", root, env, mp)
     assert code == 0, output
     return root

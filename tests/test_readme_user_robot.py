@@ -22,7 +22,7 @@ def _section() -> str:
 
 
 def _example() -> str:
-    match = re.search(r"<!-- example:your-own-robot -->\n```bash\n(.*?)\n```", _section(), re.S)
+    match = re.search(r"<!-- test: your-own-robot -->\n```bash\n(.*?)\n```", _section(), re.S)
     assert match, "the fenced example of README 'Your own robot'"
     return match.group(1)
 

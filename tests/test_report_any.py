@@ -77,7 +77,9 @@ def test_swept_parameters_detected(sweep_dir):
     axes, replications, follows = swept_parameters(table)
     assert axes == ["controller_name", "uncertainty_level"]
     assert replications == ["uncertainty_seed"]
-    assert follows["controller_kp"] == ("controller_name",)   # each controller's own gains: not an axis
+    # each controller's own gains (mb1 and tj differ in these groups): they follow it, not an axis
+    gains = [c for c in follows if c.startswith("controller_kp_")]
+    assert gains and all(follows[c] == ("controller_name",) for c in gains), follows
     for constant in ("sim_t_final", "planner_decel_ratio"):   # the same in every run: not swept
         assert constant not in axes and constant not in follows
     # a constant column stays constant when only one controller is left; seeds alone are no axis
@@ -178,8 +180,8 @@ def test_empty_or_damaged_folder_is_one_line_per_problem(sweep_dir, tmp_path):
 def test_readme_report_of_your_sweep_runs_verbatim(tmp_path):
     """The README's "Report of your sweep" block, run as written (a real 8-run sweep, 0.5 s each)."""
     text = (ROOT / "README.md").read_text()
-    m = re.search(r"<!-- report:sweep -->\s*```bash\n(.*?)```", text, re.S)
-    assert m, "README has no block marked report:sweep"
+    m = re.search(r"<!-- test: report-sweep -->\s*```bash\n(.*?)```", text, re.S)
+    assert m, "README has no block marked test: report-sweep"
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
            "PYTHONPATH": str(ROOT)}
     proc = subprocess.run(["bash", "-e", "-c", m.group(1)], cwd=tmp_path, capture_output=True, text=True,

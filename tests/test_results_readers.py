@@ -29,12 +29,15 @@ def mixed(tmp_path_factory):
     from freeflyer.pipelines.run import run_job
 
     root = tmp_path_factory.mktemp("mixed")
-    jobs = [[f"scenario={s}", "sim.t_final=0.3"] for s in SCENARIOS]
+    # the U&Y lines run to their t_f (rate-level: cheap), so ok runs with end-effector errors exist;
+    # the rest stop at 0.3 s (a capture or slew that short is missed, its samples as complete)
+    jobs = [[f"scenario={s}", "sim.t_final=10" if s.startswith("uy_capture") else "sim.t_final=0.3"] for s in SCENARIOS]
     jobs.append(["scenario=pm_capture", "controller=tj", "sim.t_final=0.3"])   # two controllers in one kind
     for overrides in jobs:
         cfg = compose_run(overrides, plain=False)
         info = run_job(cfg, root, sweeping=True, overrides=overrides)
-        assert info["status"] == "ok", info
+        # 0.3 s ends a capture, slew or line before its t_f (missed); the samples are what is read here
+        assert info["status"] in ("ok", "missed"), info
     return root
 
 

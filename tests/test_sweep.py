@@ -319,7 +319,7 @@ def test_optuna_study_in_which_every_trial_fails_ends_in_one_line_and_resumes(tm
 
     # pm_capture has no counter momentum: every trial's objective is NULL, every trial fails
     cmd = [sys.executable, "-m", "pipelines.run", "-m", "hparams_search=pm_capture_tj", "hydra.sweeper.n_trials=2",
-           "objective.metric=peak_counter_momentum", "sim.t_final=0.2", "hydra.launcher.n_jobs=2",
+           "objective.metric=peak_counter_momentum", "sim.t_final=15", "hydra.launcher.n_jobs=2",
            f"hydra.sweep.dir={tmp_path}"]
     for attempt in (1, 2):
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=600)

@@ -40,13 +40,13 @@ def test_time_limit_of_a_packed_element_records_timeout(tmp_path):
     assert table.loc[0.4, "status"] == "timeout"          # the newer outcome replaced the stale error
     assert stale.exists() and records.read_record(stale)["status"] == "timeout"
     # every run of the element that did not finish is timeout, none error (an ok run stays ok)
-    assert set(table.status) <= {"ok", "timeout"} and "0 error" in line
+    assert set(table.status) <= {"ok", "missed", "timeout"} and "0 error" in line   # missed: shorter than t_f
     assert f"{(table.status == 'timeout').sum()} timeout" in line
     # the element's logs name its runs; the last signal (no requeue left) was Submitit's
     submitit_logs = "".join(p.read_text(errors="replace") for p in tmp_path.glob(".submitit/*/*.log*"))
     assert "[freeflyer] run 1/3" in submitit_logs and "Job not requeued because: timed-out too many times" in submitit_logs
     for row in table.itertuples():
-        if row.status == "ok":      # its own log, naming it; the element's .err linked beside it
+        if row.status in ("ok", "missed"):      # its own log, naming it; the element's .err linked beside it
             assert Path(row.log_path).exists() and "sim.t_final=0.3" in Path(row.log_path).read_text()
             assert row.element_log.endswith("_log.err") and Path(row.element_log).exists()
         else:

@@ -8,7 +8,7 @@ time series of one representative run per group — read from the run table
 * **Swept parameters**: the parameter columns of the run schema
   (:func:`freeflyer.results.records.parameter_fields`) with more than one distinct value. A column
   named ``*_seed`` is a replication (the spread is taken over it), not an axis. A column that is
-  a function of a swept column kept before it (``controller_kp`` follows ``controller_name``) is
+  a function of a swept column kept before it (``controller_kp_<group>`` follows ``controller_name``) is
   not an axis of its own: it is listed as following that column.
 * **Groups**: the runs with the same values of every axis; the statistics of a metric in a group
   are over its runs that ended ``ok`` (median, quartiles, min and max over the seeds).
@@ -122,7 +122,7 @@ def swept_parameters(table: pd.DataFrame) -> tuple[list[str], list[str], dict[st
     ``axes``: parameter columns with more than one distinct value, not seeds, not following from
     an axis kept before them; ``replications``: seed columns with more than one value;
     ``follows``: column -> the axes it is a function of (one axis, or the combination of the
-    axes kept before it: ``controller_kp`` when each controller has its own gains per scenario).
+    axes kept before it: ``controller_kp_<group>`` when each controller has its own gains).
     Runs whose config did not compose (all parameters null) are left out of the detection."""
     composed = table[table["robot_name"].notna()] if "robot_name" in table.columns else table
     typed = _typed_columns(composed)
