@@ -340,7 +340,9 @@ def test_full_disk_is_one_line_exit_3(tmp_path):
         (proc.returncode, proc.stderr[-2000:])
 
 
-def test_help_into_a_closed_pipe_and_ctrl_c_are_quiet(tmp_path):
+def test_help_into_a_closed_pipe_and_ctrl_c_are_quiet(tmp_path, pm_robot):
+    # pm_robot: the model compiled into the cache first, so the signal finds the run simulating
+    # (a cold cache would have it waiting for gcc, which is not what is timed here)
     proc = subprocess.run(["bash", "-c", f"{FREEFLYER} run --help | head -1"], capture_output=True, text=True,
                           timeout=120, cwd=tmp_path)
     assert proc.stdout.count("\n") == 1 and "Error" not in proc.stderr and "Traceback" not in proc.stderr
@@ -358,7 +360,8 @@ def test_help_into_a_closed_pipe_and_ctrl_c_are_quiet(tmp_path):
         "error: interrupted (Ctrl-C): complete runs are kept; the same command resumes the rest"], err
 
 
-def test_main_job_ctrl_c_stops_its_workers_within_a_second(tmp_path):
+def test_main_job_ctrl_c_stops_its_workers_within_a_second(tmp_path, pm_robot):
+    # pm_robot: compiled into the cache first (the workers simulate when the signal comes)
     """freeflyer paper's pool: Ctrl-C cancels the queue and kills the running runs at once."""
     code = textwrap.dedent(f"""
         import sys

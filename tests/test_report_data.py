@@ -94,3 +94,14 @@ def test_representative_run_is_ok_when_one_is(trial):
 def test_representative_run_missing_says_what_is_missing():
     with pytest.raises(NotInDataset, match="controller.name=mb2"):
         select_run(_samples("a", {"controller.name": "mb1"}, "ok", 1.0, 1.0, 1.0), {"controller.name": "mb2"})
+
+
+def test_papers_figures_leave_out_a_robot_of_ones_own():
+    """A run of a user's robot (not a built-in name) is not in the dataset for the papers'
+    figures, which are drawn for the papers' robots: the report leaves them out, it does not fail."""
+    from freeflyer.report.data import NotInDataset, robot_for
+
+    run = pd.DataFrame({"run": ["abc"], "robot_name": ["my_servicer"]})
+    with pytest.raises(NotInDataset, match="my_servicer"):
+        robot_for(run)
+    assert robot_for(pd.DataFrame({"run": ["abc"], "robot_name": ["uy_3dof"]})).description.name == "uy_3dof"

@@ -97,8 +97,19 @@ def _load_robot(name: str):
 
 
 def robot_for(run: pd.DataFrame):
-    """The built-in robot a run used (``robot.name``)."""
-    return _load_robot(str(run["robot_name"].iloc[0]))
+    """The built-in robot a run used (``robot.name``).
+
+    The papers' figures are drawn for the papers' robots; a run of a robot of the user's own
+    (a ``robot=<file>``, not a built-in name) is :class:`NotInDataset` for them, so the report
+    of a folder of one's own robots leaves those figures out instead of failing (its own sweep
+    figures read the samples' columns, not the robot)."""
+    from freeflyer.model.robot import builtin_robot_names
+
+    name = str(run["robot_name"].iloc[0])
+    if name not in builtin_robot_names():
+        raise NotInDataset(f"run {run.attrs.get('run', run['run'].iloc[0])}: robot {name!r} is not one of the "
+                           f"papers' robots ({', '.join(builtin_robot_names())})")
+    return _load_robot(name)
 
 
 def configurations(run: pd.DataFrame, robot) -> np.ndarray:
