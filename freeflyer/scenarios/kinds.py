@@ -1,4 +1,4 @@
-"""The built-in scenario kinds (conf/scenario/*.yaml ``_target_``), each stating what it needs from a robot.
+"""The built-in scenario kinds (the ``_target_`` of ``conf/scenario/*.yaml``), each stating what it needs from a robot.
 
 =========================  ==================================================================  ==================
 ``_target_``               needs                                                               controllers
@@ -9,8 +9,8 @@
                            braked while the hand is positioned); an antenna of 2 joints
                            keeps its boresight, others are braked
 :class:`AttitudeSlew`      spatial; tracked arms of 3 joints, pointing appendages of 2         generalized_force
-:class:`JointMotion`       spatial; ``scenario.waypoints_deg`` gives one angle per joint      joint_rate
-:class:`StraightLine`      spatial; one appendage of 3 joints (RMRC inverts the 3 x 3 J*)     joint_rate
+:class:`JointMotion`       spatial; ``scenario.waypoints_deg`` gives one angle per joint       joint_rate
+:class:`StraightLine`      spatial; one appendage of 3 joints (RMRC inverts the 3 x 3 ``J*``)  joint_rate
 =========================  ==================================================================  ==================
 
 Roles default from the robot's structure, never from its name: the capturing arms are the first
