@@ -359,15 +359,7 @@ class Robot:
     def forward_dynamics_batch(self, Q, V, U) -> np.ndarray:
         """v_dot of many states at once: Q (n, nq), V (n, nv), U (n, nu) -> (n, nv); any of
         them may be one vector shared by all n states.  One call into C for all of them."""
-        arrays = []
-        for a, size, what in ((Q, self.nq, "Q"), (V, self.nv, "V"), (U, self.nu, "U")):
-            a = np.asarray(a, dtype=float)
-            if a.ndim not in (1, 2) or a.shape[-1] != size:
-                raise ValueError(f"forward_dynamics_batch: {what} must have shape (n, {size}) or ({size},), got {a.shape}")
-            arrays.append(a)
-        rows = {a.shape[0] for a in arrays if a.ndim == 2}
-        if len(rows) > 1:
-            raise ValueError(f"forward_dynamics_batch: Q, V and U have different numbers of rows {sorted(rows)}")
+        arrays = self._batch_arrays("forward_dynamics_batch", (Q, self.nq, "Q"), (V, self.nv, "V"), (U, self.nu, "U"))
         return self._f["forward_dynamics"].batch(*arrays)
 
     def configuration_rate(self, q, v) -> np.ndarray:
@@ -415,7 +407,8 @@ class Robot:
             arrays.append(a)
         rows = {a.shape[0] for a in arrays if a.ndim == 2}
         if len(rows) > 1:
-            raise ValueError(f"{what}: inputs have different numbers of rows {sorted(rows)}")
+            labels = ", ".join(label for _, _, label in arrays_sizes)
+            raise ValueError(f"{what}: {labels} have different numbers of rows {sorted(rows)}")
         return arrays
 
     def inverse_dynamics(self, q, v, a) -> np.ndarray:
