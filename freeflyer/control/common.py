@@ -64,12 +64,16 @@ class OutputSelection:
 class Reference:
     """Desired outputs at one instant (same order as the selection): position,
     velocity and acceleration.  ``attitude`` optionally carries the spacecraft's
-    desired quaternion (x, y, z, w), rate and acceleration in the desired frame (MB2)."""
+    desired quaternion (x, y, z, w), rate and acceleration in the desired frame (MB2);
+    ``orientations`` the same per end effector (name -> triple) whose orientation rows
+    (``<ee>_orientation``, P&M Eq. 20/29) are outputs. For those rows ``y``, ``y_dot``,
+    ``y_ddot`` hold the desired Euler angles delta_E and their rates (MB1, TJ)."""
 
     y: np.ndarray
     y_dot: np.ndarray
     y_ddot: np.ndarray
     attitude: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    orientations: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
 
 
 def tracking_errors(sel: OutputSelection, y, y_dot, ref: Reference):

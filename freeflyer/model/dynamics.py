@@ -404,7 +404,9 @@ def _derive(desc: RobotDescription, core, prefix: str) -> dict[str, ca.Function]
     # Eq. (29)-(30) in v (MB2).  Row order: spacecraft CM position (nt), spacecraft
     # attitude (nr), each end-effector position (nt), and per appendage, planar: its tip
     # attitude (1); spatial: its pointing (2, azimuth and elevation of the last link's x
-    # axis, :func:`_pointing_angles`).  Joint-space rows are identity rows and need no function.
+    # axis, :func:`_pointing_angles`), then per end effector its orientation (3): the Euler
+    # angles delta_E of Eq. (20) (:func:`_euler_angles`) in q_delta, its angular velocity in its
+    # own frame ^m omega_E of Eq. (29) in v.  Joint-space rows are identity rows and need no function.
     def pad(vec):
         return ca.vertcat(vec, 0) if lay.planar else vec
 
@@ -417,6 +419,7 @@ def _derive(desc: RobotDescription, core, prefix: str) -> dict[str, ca.Function]
             rows += [_tip_angle(desc, app_i, qd[2], theta_d) for app_i in range(len(desc.appendages))]
         else:
             rows += [_pointing_angles(R @ Sd(kin.R_0b[b])[:, 0]) for b in kin.ee_body]
+            rows += [_euler_angles(R @ Sd(kin.R_0b[b])) for b in kin.ee_body]
         return ca.vertcat(*rows)
 
     y_delta = task_rows_delta()
@@ -434,6 +437,8 @@ def _derive(desc: RobotDescription, core, prefix: str) -> dict[str, ca.Function]
         for b in kin.ee_body:
             angles = _pointing_angles(T0 @ S(kin.R_0b[b])[:, 0])
             vel_rows.append(ca.jacobian(angles, q) @ q_dot)
+        # end-effector angular velocity in the end-effector frame (Eq. 29: ^m omega_E^(m))
+        vel_rows += [S(kin.R_0b[b]).T @ S(core._body_rate(b)) for b in kin.ee_body]
     y_dot_v = ca.vertcat(*vel_rows)
     J_v = ca.jacobian(y_dot_v, v)
     f["task_jacobian_velocity"] = Function("task_jacobian_velocity", [q], [J_v])
@@ -456,3 +461,13 @@ def _pointing_angles(b_I):
     singular only for a boresight along inertial +-z, which the maneuvers avoid.
     """
     return ca.vertcat(ca.atan2(b_I[1], b_I[0]), ca.atan2(b_I[2], ca.sqrt(b_I[0] ** 2 + b_I[1] ** 2)))
+
+
+def _euler_angles(R):
+    """Euler angles delta = (alpha, beta, gamma) of a rotation matrix ``R`` (3, 3), P&M Eq. (20)'s
+    delta_E: ``R = Rz(gamma) Ry(beta) Rx(alpha)`` (the spacecraft's convention,
+    :func:`freeflyer.model.rotations.np_matrix_to_euler`), beta in [-pi/2, pi/2] by atan2 so it
+    keeps its precision near the representational singularity cos(beta) = 0.
+    """
+    return ca.vertcat(ca.atan2(R[2, 1], R[2, 2]), ca.atan2(-R[2, 0], ca.sqrt(R[0, 0] ** 2 + R[1, 0] ** 2)),
+                      ca.atan2(R[1, 0], R[0, 0]))

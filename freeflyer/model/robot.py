@@ -654,7 +654,9 @@ class Robot:
         """Rows of :meth:`task_rows_euler` / :meth:`task_jacobian_velocity` by name:
         ``spacecraft_position``, ``spacecraft_attitude``, ``<ee>_position`` and, planar,
         ``<appendage>_attitude`` (1 row), spatial, ``<appendage>_pointing`` (2 rows: azimuth and
-        elevation of the appendage's last-link x axis, inertial)."""
+        elevation of the appendage's last-link x axis, inertial) and ``<ee>_orientation`` (3 rows:
+        in :meth:`task_rows_euler` the Euler angles delta_E of the end-effector frame, P&M Eq. 20; in
+        :meth:`task_jacobian_velocity` its angular velocity in its own frame, Eq. 29)."""
         nt, nr = self.layout.n_trans, self.layout.n_rot
         index = {"spacecraft_position": list(range(nt)), "spacecraft_attitude": list(range(nt, nt + nr))}
         k = nt + nr
@@ -665,6 +667,10 @@ class Robot:
             width = 1 if self.planar else 2
             index[f"{app.name}_{'attitude' if self.planar else 'pointing'}"] = list(range(k, k + width))
             k += width
+        if not self.planar:
+            for ee in self.end_effector_names:
+                index[f"{ee}_orientation"] = list(range(k, k + 3))
+                k += 3
         return index
 
     def task_rows_euler(self, q_delta) -> np.ndarray:
