@@ -50,10 +50,8 @@ def _random_planar():
     return freeflyer.load_robot(mapping, source="random")
 
 
-CASES = {
-    "pm_planar_3arm": _builtin("pm_planar_3arm"),
-    "uy_3dof": _builtin("uy_3dof"),
-    "pm_spatial_2arm": _builtin("pm_spatial_2arm"),
+CASES = {   # every built-in robot (conf/robot/*.yaml), then two random ones
+    **{name: _builtin(name) for name in freeflyer.builtin_robot_names()},
     "random_spatial_3arm_234": _random_spatial,
     "random_planar_2arm_33": _random_planar,
 }

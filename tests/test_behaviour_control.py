@@ -72,6 +72,9 @@ def measured_task_rows(robot, q):
         b = ee[name][1][:, 0]
         y += [np.arctan2(b[1], b[0]), np.arctan2(b[2], np.hypot(b[0], b[1]))]
         ang += [True, True]
+    for name in robot.end_effector_names:  # orientation of the tip frame: Euler angles delta_E (Eq. 20)
+        y += list(np_matrix_to_euler(ee[name][1]))
+        ang += [True] * 3
     return np.array(y), np.array(ang)
 
 
@@ -326,8 +329,17 @@ def test_task_jdot_terms_equal_finite_differences(which, pm_robot, uy_robot):
         np.testing.assert_allclose(robot.task_jdot_v(q, v), Jv_dot_fd @ v, atol=1e-6)
         sel = OutputSelection(tuple(("task", i) for i in range(len(rows))), tuple(ang), tuple(map(str, range(len(rows)))))
         _, y_dot, _ = output_derivatives(robot, sel, q, v, zero)
-        lin = ~ang if which == "planar" else ~np.isin(np.arange(len(rows)), robot.task_row_index["spacecraft_attitude"])
+        body_rates = [] if which == "planar" else robot.task_row_index["spacecraft_attitude"] + [
+            i for ee in robot.end_effector_names for i in robot.task_row_index[f"{ee}_orientation"]]
+        lin = ~np.isin(np.arange(len(rows)), body_rates) & (~ang if which == "planar" else True)
         np.testing.assert_allclose((Jv @ v)[lin], y_dot[lin], atol=1e-6)
+        # Eq. (29): an end effector's orientation rows are its angular velocity in its own frame,
+        # omega_E = R_E^T omega_I, omega_I from the point Jacobian of Eq. (12) (angular rows)
+        for e, ee in enumerate([] if which == "planar" else robot.end_effector_names):
+            R_E = robot.end_effector_poses(q)[ee][1]
+            omega_I = robot.end_effector_jacobian(q, ee)[3:] @ v
+            np.testing.assert_allclose((Jv @ v)[robot.task_row_index[f"{ee}_orientation"]], R_E.T @ omega_I,
+                                       atol=1e-12)
 
 
 def test_saturate_clips_each_actuator_to_its_limit_and_flags_it():

@@ -37,14 +37,17 @@ appendages:
       # Joints 4-6, the wrist (not in the paper, which gives no 6-DOF arm; all ours): roll (x, along
       # the forearm), pitch (y), roll (x) -- the usual roll-pitch-roll wrist, which orients the hand
       # in any direction and is singular only at pitch 0 (the two roll axes aligned). Two 0.05 m,
-      # 0.5 kg wrist bodies and a 0.1 m, 0.5 kg hand: short, so the wrist centre is almost a point
-      # (nearly spherical: orientation and position nearly decouple) yet every body has a length;
-      # light (a tenth of the arm's 7 kg), so the wrist adds little inertia to the arm. Inertias of
-      # 5 cm and 10 cm blocks of that mass, rounded up. Torque limits 3 N m: a wrist joint moves
-      # 0.5-1.5 kg at 0.1 m, far less than the shoulder's 7 N m carries.
+      # 0.5 kg wrist bodies (inertia of a 5 cm block, rounded up) and a 0.1 m hand of 1 kg: short, so
+      # the wrist centre is almost a point (nearly spherical: orientation and position nearly
+      # decouple) yet every body has a length; light (2 kg against the arm's 7 kg). The hand's
+      # 0.01 kg m^2 about each axis is a gripper's (a 1 kg tool spread over ~0.2 m), not a 10 cm
+      # block's 0.001: with TJ's sampled PD (Eq. 28 at 100 Hz) a wrist joint is stable only while
+      # Kd dt / I < 2, and the hand-position rows act on the wrist through J^T with Kd ~ 100 N s/m at
+      # ~0.1 m, i.e. ~1 N m s -- stable at I ~ 0.01-0.03 kg m^2, not at 0.001-0.004.
+      # Torque limits 3 N m: a wrist joint moves 1-2 kg at 0.1 m, far less than the shoulder's 7 N m.
       - {name: arm1_link4, joint: arm1_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
       - {name: arm1_link5, joint: arm1_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: -60.0}
-      - {name: arm1_link6, joint: arm1_joint6, mass: 0.5, inertia: [0.001, 0.001, 0.001], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      - {name: arm1_link6, joint: arm1_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
       # Home (45, -30, 90, 0, -60, 0) deg: the first three as pm_spatial_2arm (folded in front of the
       # spacecraft, away from the stretched-elbow and on-axis singularities); wrist pitch -60 deg
       # levels the hand (forearm 60 deg down, hand horizontal along the turret's 45 deg yaw), which
@@ -60,7 +63,7 @@ appendages:
       - {name: arm2_link3, joint: arm2_joint3, mass: 3.0, inertia: [0.025, 0.25, 0.25], l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 5.0, home_deg: 90.0}
       - {name: arm2_link4, joint: arm2_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
       - {name: arm2_link5, joint: arm2_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: -60.0}
-      - {name: arm2_link6, joint: arm2_joint6, mass: 0.5, inertia: [0.001, 0.001, 0.001], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      - {name: arm2_link6, joint: arm2_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
   - name: antenna
     # pm_spatial_2arm's antenna: |r_0| = 0.5 m (Table II-a) on the body -y face, boresight along body -y.
     r0: [0.0, -0.5, 0.0]

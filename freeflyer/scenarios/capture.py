@@ -302,6 +302,47 @@ class SpatialCaptureSettings:
     reach_margin: float = 0.95
     capture_arms: tuple = ("arm1", "arm2")  # +x grasp point first (freeflyer.scenarios.kinds.capture_roles)
     pointing: tuple = ("antenna",)         # 2-joint appendages holding their boresight inertially; others braked
+    hand_orientation: bool = False         # True: each hand's orientation is an output too (arms of >= 6 joints)
+    grasp_rpy_deg: tuple = (0.0, 0.0, 0.0)  # deg, the grasp frame from the hand's home frame (roll, pitch, yaw)
+
+
+def _S0_and_rate(delta, delta_dot):
+    """S0(delta) of P&M Eq. (15) (``omega_B = S0 delta_dot``, convention of
+    :mod:`freeflyer.model.rotations`) and its time derivative along ``delta_dot``; both (3, 3)."""
+    a, b = delta[0], delta[1]
+    da, db = delta_dot[0], delta_dot[1]
+    sa, ca_, sb, cb = np.sin(a), np.cos(a), np.sin(b), np.cos(b)
+    S = np.array([[1.0, 0.0, -sb], [0.0, ca_, sa * cb], [0.0, -sa, ca_ * cb]])
+    S_dot = np.array([[0.0, 0.0, -cb * db], [0.0, -sa * da, ca_ * cb * da - sa * sb * db],
+                      [0.0, -ca_ * da, -sa * cb * da - ca_ * sb * db]])
+    return S, S_dot
+
+
+def euler_motion(R, omega_B, omega_dot_B, delta_ref):
+    """Euler angles (nearest ``delta_ref``), rates and accelerations of a frame moving with body
+    rate ``omega_B`` and body acceleration ``omega_dot_B`` (3,) at attitude ``R`` (3, 3):
+    ``delta_dot = S0^-1 omega_B``, ``delta_ddot = S0^-1 (omega_dot_B - S0_dot delta_dot)`` (Eq. 15)."""
+    from freeflyer.model.rotations import np_matrix_to_euler_near
+
+    delta = np_matrix_to_euler_near(R, delta_ref)
+    S, _ = _S0_and_rate(delta, np.zeros(3))
+    dd = np.linalg.solve(S, omega_B)
+    _, S_dot = _S0_and_rate(delta, dd)
+    return delta, dd, np.linalg.solve(S, omega_dot_B - S_dot @ dd)
+
+
+def body_motion(delta, delta_dot, delta_ddot):
+    """The inverse of :func:`euler_motion`: (quaternion (x, y, z, w), omega_B, omega_dot_B) of the
+    frame at Euler angles ``delta`` moving at ``delta_dot``, ``delta_ddot`` (Eq. 15 and its derivative)."""
+    from freeflyer.model.rotations import np_euler_to_matrix, np_matrix_to_quat
+
+    S, S_dot = _S0_and_rate(delta, delta_dot)
+    return np_matrix_to_quat(np_euler_to_matrix(delta)), S @ delta_dot, S @ delta_ddot + S_dot @ delta_dot
+
+
+def rotation_angle(R_des, R) -> float:
+    """Angle (rad) of the rotation between two frames (3, 3): the orientation error."""
+    return float(np.arccos(np.clip((np.trace(R_des.T @ R) - 1.0) / 2.0, -1.0, 1.0)))
 
 
 def _skew(w):
@@ -320,6 +361,15 @@ class SpatialCaptureScenario:
     grasp point's velocity, then moves with it. The target drifts and tumbles at a constant rate,
     so the two grasp points (``grasp_half_width`` either side of its centre along its own x axis)
     rotate with it. The antenna holds its boresight inertially fixed (azimuth, elevation) throughout.
+
+    With ``hand_orientation`` (arms of >= 6 joints: the 6n+6 outputs of Eq. 20/29) each hand's
+    orientation is an output too. Its grasp frame is fixed on the target: the frame the hand would
+    have at t_f at its home posture relative to the spacecraft's planned final attitude, turned by
+    ``grasp_rpy_deg`` (roll, pitch, yaw about the hand's own axes), and carried with the tumble
+    after that. During the capture the hand's Euler angles delta_E (Eq. 20) follow a quintic from
+    their measured values and rates at the switch to the grasp frame's at t_f (its angles, rates
+    and accelerations), the task-space quintic of §IV.1 on the orientation rows; after t_f they
+    follow the grasp frame. MB2 gets the same motion as quaternion, body rate and acceleration.
     """
 
     def __init__(self, plant, settings: SpatialCaptureSettings):
@@ -374,8 +424,49 @@ class SpatialCaptureScenario:
             except PlanningError as exc:
                 raise PlanningError(f"{arm} can never reach its grasp point: {exc}") from None
         self.replans: list[float] = []
+        self.orientation_segments: dict[str, QuinticSegment] = {}
+        self._ee_home_R_B = {a: self.T00.T @ poses0[ee][1] for a, ee in self._ee_of.items()}
+        if s.hand_orientation:
+            from freeflyer.model.rotations import np_euler_to_matrix
+
+            turn = np_euler_to_matrix(np.radians(np.asarray(s.grasp_rpy_deg, float)))
+            R_tf = self.target_attitude(s.t_f).T @ self.plan.attitude(s.t_f)
+            # the grasp frame in target components: home hand frame at the final attitude, turned
+            self._grasp_R_T = {a: R_tf @ self._ee_home_R_B[a] @ turn for a in s.capture_arms}
+            self._hand_delta_prev: dict[str, np.ndarray] = {}
 
     # ------------------------------------------------------------------ target
+    def grasp_orientation(self, arm, t):
+        """Rotation (3, 3, grasp frame to inertial), body rate and body acceleration (grasp frame)
+        of ``arm``'s grasp frame: fixed on the target, which turns at the constant inertial
+        ``target_omega`` (so the body-frame rate is constant and its acceleration zero)."""
+        R = self.target_attitude(t) @ self._grasp_R_T[arm]
+        return R, R.T @ self.w_obj, np.zeros(3)
+
+    def _hand_reference(self, arm, t, q, v):
+        """Desired Euler angles delta_E, rates, accelerations of ``arm``'s hand (Eq. 20): the
+        quintic to the grasp frame (planned at the switch from the measured hand), then the grasp frame."""
+        if t >= self.s.t_f:
+            prev = self._hand_delta_prev.get(arm)
+            R, w, w_dot = self.grasp_orientation(arm, t)
+            if prev is None:   # continue the quintic's branch of the angles (principal if none was planned)
+                seg = self.orientation_segments.get(arm)
+                prev = seg.evaluate(self.s.t_f)[0] if seg is not None else np.zeros(3)
+            out = euler_motion(R, w, w_dot, prev)
+            self._hand_delta_prev[arm] = out[0]
+            return out
+        seg = self.orientation_segments.get(arm)
+        if seg is None:
+            r = self.robot
+            rows = r.task_row_index[f"{self._ee_of[arm]}_orientation"]
+            d0 = r.task_rows_euler(r.configuration_to_euler(q))[rows]
+            w0 = (r.task_jacobian_velocity(q) @ v)[rows]      # omega_E in the hand frame (Eq. 29)
+            d0, dd0, _ = euler_motion(r.end_effector_poses(q)[self._ee_of[arm]][1], w0, np.zeros(3), d0)
+            df, ddf, dddf = euler_motion(*self.grasp_orientation(arm, self.s.t_f), d0)
+            seg = QuinticSegment(d0, dd0, np.zeros(3), df, ddf, dddf, t, max(self.s.t_f, t + 1e-3))
+            self.orientation_segments[arm] = seg
+        return seg.evaluate(t)
+
     def target_position(self, t):
         return self.x_obj_I0 + self.v_obj_I * t
 
@@ -443,6 +534,7 @@ class SpatialCaptureScenario:
         angular = [False] * 3 + [True] * 3
         labels = ["x0", "y0", "z0", "alpha", "beta", "gamma"]
         y, yd, ydd = [pos, delta], [vel, dd], [acc, ddd]
+        orientations = {}
         for app in r.description.appendages:  # description order: the rows of output_groups
             name = app.name
             if name in self.s.pointing:
@@ -458,18 +550,30 @@ class SpatialCaptureScenario:
                 angular += [False] * 3
                 labels += [f"{name}_{c}" for c in "xyz"]
                 y.append(p); yd.append(pv); ydd.append(pa)
-                joints = joints[3:]  # a wrist beyond the three joints that place the hand: held at home
+                if self.s.hand_orientation:   # delta_E of Eq. (20) / omega_E of Eq. (29): 6 joints in task space
+                    ee = self._ee_of[name]
+                    d, dd_, ddd_ = self._hand_reference(name, t, q, v)
+                    rows += [("task", i) for i in idx[f"{ee}_orientation"]]
+                    angular += [True] * 3
+                    labels += [f"{name}_{c}" for c in ("alpha", "beta", "gamma")]
+                    y.append(d); yd.append(dd_); ydd.append(ddd_)
+                    orientations[ee] = body_motion(d, dd_, ddd_)
+                    joints = joints[6:]  # joints beyond the six that place and orient the hand: held at home
+                else:
+                    joints = joints[3:]  # a wrist beyond the three joints that place the hand: held at home
             if joints:
                 rows += [("joint", j) for j in joints]
                 angular += [True] * len(joints)
                 labels += [r.joint_names[j] for j in joints]
                 y.append(self.q0[7:][joints]); yd.append(np.zeros(len(joints))); ydd.append(np.zeros(len(joints)))
-        ref = Reference(np.concatenate(y), np.concatenate(yd), np.concatenate(ydd), attitude=(quat, omega, omega_dot))
+        ref = Reference(np.concatenate(y), np.concatenate(yd), np.concatenate(ydd), attitude=(quat, omega, omega_dot),
+                        orientations=orientations or None)
         return OutputSelection(tuple(rows), tuple(angular), tuple(labels)), ref, self.phase_of(t)
 
     @property
     def output_groups(self) -> tuple[str, ...]:
-        """The group of each output row of :meth:`reference` (as the planar capture's)."""
+        """The group of each output row of :meth:`reference` (as the planar capture's; a hand's
+        orientation rows, in place of its wrist joints, are ``arms`` rows too)."""
         return _output_groups(self.robot, self.s.capture_arms, self.s.pointing, 2)
 
     def _arm_reference(self, arm, t, q, v):
@@ -491,8 +595,11 @@ class SpatialCaptureScenario:
     def sample(self, t, q, v, plant):
         """Columns as pm_capture: ``ee_pos_err_<ee>`` (m; arms: to their reference, braked arms to
         their home-joint position; the antenna tip to where its held pointing puts it), ``sc_att_err``
-        (rad), ``target_x/y/z`` (m); and ``pointing_err_<antenna>`` (rad)."""
-        from freeflyer.model.rotations import np_quat_to_matrix
+        (rad), ``target_x/y/z`` (m); and ``pointing_err_<antenna>`` (rad). With ``hand_orientation``
+        also ``ee_att_err_<ee>`` (rad) per capturing arm: the angle between the hand's frame and its
+        reference (the quintic, then the grasp frame; braked: its home frame carried with the
+        spacecraft)."""
+        from freeflyer.model.rotations import np_euler_to_matrix, np_quat_to_matrix
 
         _, _, _, quat, _, _ = self.desired_attitude(t)
         R_err = np_quat_to_matrix(quat).T @ np_quat_to_matrix(q[3:7])
@@ -506,6 +613,12 @@ class SpatialCaptureScenario:
                 desired = (self.grasp_point(app.name, t)[0] if t >= self.s.t_f
                            else self.segments[app.name].evaluate(t)[0])
                 out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(desired - poses[ee][0]))
+                if self.s.hand_orientation:
+                    if t >= self.s.t_f:
+                        R_des = self.grasp_orientation(app.name, t)[0]
+                    else:
+                        R_des = np_euler_to_matrix(self.orientation_segments[app.name].evaluate(t)[0])
+                    out[f"ee_att_err_{ee}"] = rotation_angle(R_des, poses[ee][1])
             elif app.name in self.s.pointing:
                 b = poses[ee][1][:, 0]
                 az, el = self.pointing0[app.name]
@@ -516,6 +629,8 @@ class SpatialCaptureScenario:
                 out[f"ee_pos_err_{ee}"] = 2.0 * float(np.linalg.norm(app.links[-1].r - app.links[-1].l)) * np.sin(0.5 * ang)
             else:  # braked at home: the home position relative to the spacecraft, carried with it
                 out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(p_sc + T0 @ self._ee_home_B[app.name] - poses[ee][0]))
+                if self.s.hand_orientation and app.name in self.s.capture_arms:
+                    out[f"ee_att_err_{ee}"] = rotation_angle(T0 @ self._ee_home_R_B[app.name], poses[ee][1])
         p = self.target_position(t)
         out["target_x"], out["target_y"], out["target_z"] = (float(c) for c in p)
         return out

@@ -6,7 +6,9 @@
 :class:`PlanarCapture`     planar; two arms of >= 2 joints; any other appendage held           generalized_force
                            (an antenna of 1 joint keeps its attitude, others are braked)
 :class:`SpatialCapture`    spatial; two arms of >= 3 joints (joints beyond the first three     generalized_force
-                           braked while the hand is positioned); an antenna of 2 joints
+                           braked while the hand is positioned; with
+                           ``scenario.params.hand_orientation`` arms of >= 6 joints, the hand's
+                           position and orientation controlled); an antenna of 2 joints
                            keeps its boresight, others are braked
 :class:`AttitudeSlew`      spatial; tracked arms of 3 joints, pointing appendages of 2         generalized_force
 :class:`JointMotion`       spatial; ``scenario.waypoints_deg`` gives one angle per joint       joint_rate
@@ -124,11 +126,17 @@ class _Capture(ClosedLoopKind):
         self.pointing = _names(sc.get("pointing"), "scenario.pointing")
         _validate_planner(self.cfg["planner"], dim)
 
+    #: joints a capturing arm needs (the hand's position; :class:`SpatialCapture` with
+    #: ``scenario.params.hand_orientation``: 6, its position and orientation)
+    @property
+    def arm_joints(self) -> int:
+        return self.dim
+
     def missing(self, description) -> str | None:
         if description.planar != self.planar:
             return (f"needs a {'planar' if self.planar else 'spatial'} robot ({description.name} is "
                     f"{'planar' if description.planar else 'spatial'})")
-        roles = capture_roles(description, self.dim, 1 if self.planar else 2, self.arms, self.pointing)
+        roles = capture_roles(description, self.arm_joints, 1 if self.planar else 2, self.arms, self.pointing)
         if isinstance(roles, str):
             return roles
         self.roles = roles
@@ -200,6 +208,27 @@ class SpatialCapture(_Capture):
             if sc.get(key) is not None:
                 raise ValueError(f"scenario.{key}: the spatial capture does not model a change of the target's "
                                  "velocity (pm_capture does); leave it null")
+        # scenario.params (not schema keys, so no other run's config -- and run id -- changes):
+        # hand_orientation (the 6n+6 outputs of Eq. 20/29) and grasp_rpy_deg
+        params = dict(sc.get("params") or {})
+        for key in params:
+            if key not in ("hand_orientation", "grasp_rpy_deg"):
+                raise ValueError(f"scenario.params.{key}: not a setting of the spatial capture (it takes "
+                                 "hand_orientation, grasp_rpy_deg)")
+        if params.get("hand_orientation") not in (None, True, False):
+            raise ValueError("scenario.params.hand_orientation: must be true or false "
+                             f"(got {params['hand_orientation']!r})")
+        self.hand_orientation = bool(params.get("hand_orientation"))
+        self.grasp_rpy_deg = tuple(float(a) for a in numbers(
+            params.get("grasp_rpy_deg", [0.0, 0.0, 0.0]), "scenario.params.grasp_rpy_deg", 3,
+            "angles (deg: roll, pitch, yaw of the grasp frame from the hand's home frame)"))
+        if params.get("grasp_rpy_deg") is not None and not self.hand_orientation:
+            raise ValueError("scenario.params.grasp_rpy_deg: a grasp orientation needs scenario.params."
+                             f"hand_orientation: true (got {params['grasp_rpy_deg']!r} without it)")
+
+    @property
+    def arm_joints(self) -> int:
+        return 6 if self.hand_orientation else 3
 
     def build(self, plant):
         from freeflyer.scenarios.capture import SpatialCaptureScenario, SpatialCaptureSettings
@@ -214,7 +243,8 @@ class SpatialCapture(_Capture):
             a1_rot=float(p["a1_rot"]), decel_ratio_rot=float(p["decel_ratio_rot"]),
             rot_time_fraction=float(p["rot_time_fraction"]), standoff=float(p["standoff"]),
             grasp_half_width=float(p["grasp_half_width"]), reach_margin=float(p["reach_margin"]),
-            capture_arms=arms, pointing=pointing)
+            capture_arms=arms, pointing=pointing, hand_orientation=self.hand_orientation,
+            grasp_rpy_deg=self.grasp_rpy_deg)
         return self._plan(SpatialCaptureScenario, plant, settings)
 
 
