@@ -44,10 +44,11 @@ appendages:
       # block's 0.001: with TJ's sampled PD (Eq. 28 at 100 Hz) a wrist joint is stable only while
       # Kd dt / I < 2, and the hand-position rows act on the wrist through J^T with Kd ~ 100 N s/m at
       # ~0.1 m, i.e. ~1 N m s -- stable at I ~ 0.01-0.03 kg m^2, not at 0.001-0.004.
-      # Torque limits 3 N m: a wrist joint moves 1-2 kg at 0.1 m, far less than the shoulder's 7 N m.
-      - {name: arm1_link4, joint: arm1_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
-      - {name: arm1_link5, joint: arm1_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: -60.0}
-      - {name: arm1_link6, joint: arm1_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      # Torque limits 0.5 N m: about ten times the most a wrist joint is asked for in
+      # pm_spatial_6dof_capture (0.04 N m under MB1, MB2 and TJ), far below the shoulder's 7 N m.
+      - {name: arm1_link4, joint: arm1_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 0.5, home_deg: 0.0}
+      - {name: arm1_link5, joint: arm1_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 0.5, home_deg: -60.0}
+      - {name: arm1_link6, joint: arm1_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 0.5, home_deg: 0.0}
       # Home (45, -30, 90, 0, -60, 0) deg: the first three as pm_spatial_2arm (folded in front of the
       # spacecraft, away from the stretched-elbow and on-axis singularities); wrist pitch -60 deg
       # levels the hand (forearm 60 deg down, hand horizontal along the turret's 45 deg yaw), which
@@ -61,9 +62,9 @@ appendages:
       - {name: arm2_link1, joint: arm2_joint1, mass: 1.0, inertia: [0.002, 0.002, 0.002], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [0.0, 0.0, 1.0], max_torque: 7.0, home_deg: -45.0}
       - {name: arm2_link2, joint: arm2_joint2, mass: 4.0, inertia: [0.05, 0.50, 0.50], l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 7.0, home_deg: -30.0}
       - {name: arm2_link3, joint: arm2_joint3, mass: 3.0, inertia: [0.025, 0.25, 0.25], l: [-0.5, 0.0, 0.0], r: [0.5, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 5.0, home_deg: 90.0}
-      - {name: arm2_link4, joint: arm2_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
-      - {name: arm2_link5, joint: arm2_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 3.0, home_deg: -60.0}
-      - {name: arm2_link6, joint: arm2_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 3.0, home_deg: 0.0}
+      - {name: arm2_link4, joint: arm2_joint4, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 0.5, home_deg: 0.0}
+      - {name: arm2_link5, joint: arm2_joint5, mass: 0.5, inertia: [0.0005, 0.0005, 0.0005], l: [-0.025, 0.0, 0.0], r: [0.025, 0.0, 0.0], axis: [0.0, 1.0, 0.0], max_torque: 0.5, home_deg: -60.0}
+      - {name: arm2_link6, joint: arm2_joint6, mass: 1.0, inertia: [0.01, 0.01, 0.01], l: [-0.05, 0.0, 0.0], r: [0.05, 0.0, 0.0], axis: [1.0, 0.0, 0.0], max_torque: 0.5, home_deg: 0.0}
   - name: antenna
     # pm_spatial_2arm's antenna: |r_0| = 0.5 m (Table II-a) on the body -y face, boresight along body -y.
     r0: [0.0, -0.5, 0.0]
