@@ -30,6 +30,11 @@ runs:
   - [scenario=pm_spatial_capture, controller=tj, uncertainty.level=0.1, uncertainty.seed=0]
   - [scenario=pm_spatial_capture, controller=mb1]
   - [scenario=pm_spatial_capture, controller=mb2]
+  # 6n+6 outputs (Eq. 20/29): pm_spatial_6dof's two 6-DOF arms capture the tumbling target with the
+  # hands' position and orientation controlled, exact model (one run per controller)
+  - [scenario=pm_spatial_6dof_capture, controller=mb1]
+  - [scenario=pm_spatial_6dof_capture, controller=mb2]
+  - [scenario=pm_spatial_6dof_capture, controller=tj]
   # U&Y §IV: A1, A2, B, C1, C2
   - [scenario=uy_deploy]
   - [scenario=uy_cyclic]

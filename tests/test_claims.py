@@ -93,6 +93,14 @@ def _baseline():
         runs.append(_run(f"sp/{ctrl}/{level}", {**sp, "controller.name": ctrl, "uncertainty.level": level},
                          {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"), "ee_pos_err_arm1_ee": e,
                           "ee_pos_err_arm2_ee": e}))
+    # pm_spatial_6dof_capture: hands' position and orientation (MB1, MB2 exact; TJ reported)
+    sp6 = {"scenario.name": "pm_spatial_6dof_capture", "robot.name": "pm_spatial_6dof", "uncertainty.level": 0.0}
+    for ctrl, peak in (("mb1", 5e-5), ("mb2", 5e-5), ("tj", 2e-2)):
+        e = _bump(T, T_CAP, 1.0, peak, 1e-8)
+        runs.append(_run(f"sp6/{ctrl}", {**sp6, "controller.name": ctrl},
+                         {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"),
+                          **{f"ee_pos_err_{h}": e for h in ("arm1_ee", "arm2_ee")},
+                          **{f"ee_att_err_{h}": 2 * e for h in ("arm1_ee", "arm2_ee")}}))
     # U&Y
     uy = {"robot.name": "uy_3dof"}
     ramp = np.minimum(T / 10.0, 1.0)
@@ -315,6 +323,11 @@ CONDITIONS = {
                                   for c in ("mb1", "mb2") for arm in ("arm1", "arm2")},
     "pm_spatial_tj_vs_mb1": {"ratio >= 30": _scale("ee_pos_err_arm1_ee", 0.1, run="sp/tj/0.1"),
                              "ratio <= 50": _scale("ee_pos_err_arm1_ee", 2.0, run="sp/tj/0.1")},
+    "pm_spatial_6dof_exact_tracking": {
+        **{f"{c} {h} position <= 0.1 mm": _scale(f"ee_pos_err_{h}", 3.0, run=f"sp6/{c}")
+           for c in ("mb1", "mb2") for h in ("arm1_ee", "arm2_ee")},
+        **{f"{c} {h} orientation <= 1 mrad": _scale(f"ee_att_err_{h}", 11.0, run=f"sp6/{c}")
+           for c in ("mb1", "mb2") for h in ("arm1_ee", "arm2_ee")}},
     "uy_a1_attitude_change": {"rotation >= 1 deg": _scale("base_rotation", 0.01, run="uy/deploy")},
     "uy_a1_momentum_conserved": {"drift <= 1e-9": _l_drift},
     "uy_a2_cyclic_attitude_change": {"net rotation >= 0.1 deg": _scale("base_rotation", 0.01, run="uy/cyclic")},

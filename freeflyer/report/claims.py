@@ -433,6 +433,20 @@ def _pm_spatial_tj_vs_mb1(df, extras):
         "the model-error draw) with our out-of-plane gains and target, which the paper does not give.")
 
 
+def _pm_spatial_6dof_exact(df, extras):
+    """pm_spatial_6dof_capture (6n+6 outputs, exact model): both hands' peak position and orientation
+    errors for MB1 and MB2; TJ's beside them (reported, not judged)."""
+    m, hands = {}, ("arm1_ee", "arm2_ee")
+    for c in ("mb1", "mb2", "tj"):
+        run = _ok(select_run(df, {"scenario.name": "pm_spatial_6dof_capture", "controller.name": c,
+                                  "uncertainty.level": 0.0}, "pm_spatial_6dof_capture"))
+        m[f"{c}_peak_pos_err_m"] = float(max(np.nanmax(_arr(run, f"ee_pos_err_{h}")) for h in hands))
+        m[f"{c}_peak_att_err_rad"] = float(max(np.nanmax(_arr(run, f"ee_att_err_{h}")) for h in hands))
+    holds = all(m[f"{c}_peak_pos_err_m"] <= 1e-4 and m[f"{c}_peak_att_err_rad"] <= 1e-3 for c in ("mb1", "mb2"))
+    return m, holds, None if holds else ("The hands' errors come from the 100 Hz zero-order hold (they scale "
+                                         "with the control period) and the switch into the capture quintic.")
+
+
 # ----------------------------------------------------------------------------- U&Y
 def _uy(df, scenario, what):
     return _ok(select_run(df, {"scenario.name": scenario}, what))
@@ -653,6 +667,14 @@ CLAIMS: tuple[Claim, ...] = (
           "40 times MB1's.", "“about forty times larger” (shown in the paper for the planar robot)",
           "Rule: holds if TJ / MB1 peak arm-1 EE error on pm_spatial_capture (10 % model error, seed 0) is "
           "30 … 50.", _pm_spatial_tj_vs_mb1),
+    Claim("pm_spatial_6dof_exact_tracking", "P&M", "With six-DOF arms (6n+6 outputs, Eq. 20/29) and accurately "
+          "known dynamic properties, MB1 (Euler angles δ_E) and MB2 (Euler parameters, Eq. 37 per end effector) "
+          "track each end effector's position and orientation: pm_spatial_6dof, two-hand capture of a tumbling "
+          "target with the grasp orientation.",
+          "“If all manipulators have six DOF, then a system of n manipulators will have 6n+6 DOF”; "
+          "“for a perfect model-based control, feedback linearization results in zero tracking errors”",
+          "Rule: holds if, for MB1 and MB2 (pm_spatial_6dof_capture, exact model), the peak position error of both "
+          "hands is ≤ 0.1 mm and their peak orientation error ≤ 1 mrad; TJ's are reported.", _pm_spatial_6dof_exact),
     Claim("uy_a1_attitude_change", "U&Y", "In the deployment (A1) the reaction on the satellite attitude is too "
           "serious to be neglected (Fig. 3c).", "“too serious to be neglected”",
           "Rule: holds if the satellite's rotation from its initial attitude reaches 1° or more (a satellite's "

@@ -25,7 +25,7 @@ from .io import write_bytes_atomic
 
 __all__ = ["FigureSpec", "FIGURES", "new_figure", "save_figure",
            "fig_pm2_singularity", "fig_pm4a_joint_angles", "fig_pm4b_snapshots", "fig_pm5_grasp_torque",
-           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_table1_cost", "fig_mc_uncertainty",
+           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_spatial_6dof", "fig_pm_table1_cost", "fig_mc_uncertainty",
            "fig_uy3_deploy", "fig_uy4_cyclic", "fig_uy5_capture", "fig_uy6_capture_3axis", "fig_uy7_capture_2axis",
            "fig_uy_jstar"]
 
@@ -559,6 +559,32 @@ def fig_uy_jstar(df, extras=None) -> Figure:
     return fig
 
 
+def fig_pm_spatial_6dof(df, extras=None) -> Figure:
+    """pm_spatial_6dof_capture (6n+6 outputs, exact model): (a) both hands' position error and
+    (b) their orientation error, MB1, MB2 and TJ."""
+    runs = {c: select_run(df, {"scenario.name": "pm_spatial_6dof_capture", "controller.name": c,
+                               "uncertainty.level": 0.0}, "pm_spatial_6dof_capture") for c in ("mb1", "mb2", "tj")}
+    fig, (a, b) = new_figure("pm_spatial_6dof", "P&M with 6-DOF arms — pm_spatial_6dof capturing a tumbling target "
+                             "with both hands' position and orientation controlled (exact model)", 1, 2,
+                             size=(11.0, 4.2))
+    styles = {"mb1": dict(color="C0", lw=2.5, alpha=0.6), "mb2": dict(color="C1", lw=1.0, ls="--"),
+              "tj": dict(color="C2", lw=1.2)}
+    for c, run in runs.items():
+        for hand, ls in (("arm1_ee", None), ("arm2_ee", ":")):
+            style = {**styles[c], **({"ls": ls} if ls else {})}
+            label = _tag(run, f"{CTRL_LABEL[c]}, {hand}")
+            a.semilogy(_t(run), np.maximum(_col(run, f"ee_pos_err_{hand}") * MM, 1e-9), label=label, **style)
+            b.semilogy(_t(run), np.maximum(_col(run, f"ee_att_err_{hand}"), 1e-12), label=label, **style)
+    for ax, ylabel, title in ((a, "hand position error (mm)", "(a) position of each hand"),
+                              (b, "hand orientation error (rad)", "(b) orientation of each hand")):
+        _mark_capture(ax, runs["mb1"], label="capture start")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title + " (log scale)", fontsize=9)
+        ax.legend(fontsize=6)
+    return fig
+
+
 @dataclass(frozen=True)
 class FigureSpec:
     """A paper figure: ``build(df, extras) -> Figure``; ``shows``: the ids of the claims
@@ -603,6 +629,11 @@ FIGURES: tuple[FigureSpec, ...] = (
                "(a) arm-1 EE error of MB1, MB2, TJ at 10 % model error and MB1 exact; (b) paths.",
                fig_pm_spatial_capture,
                shows=("pm_spatial_exact_tracking", "pm_spatial_tj_vs_mb1")),
+    FigureSpec("pm_spatial_6dof", "P&M", "P&M with 6-DOF arms (Eq. 20/29: 6n+6 outputs) — pm_spatial_6dof (two "
+               "6-DOF arms, pan/tilt antenna, 20 outputs) capturing the tumbling target of pm_spatial_capture, both "
+               "hands reaching their grasp points with the grasp orientation, exact model: (a) position and (b) "
+               "orientation error of each hand, MB1 (δ_E), MB2 (Eq. 37 per hand) and TJ.", fig_pm_spatial_6dof,
+               shows=("pm_spatial_6dof_exact_tracking",)),
     FigureSpec("pm_table1", "P&M", "P&M Table I, counted — (a) multiplications of one MB1 and one TJ step against N, "
                "counted from the CasADi expression graphs: the laws with the model given (Table I's accounting, "
                "solid) and the whole step on the robot's model (dotted), planar (N = 5…13) and spatial (N = 9, 12, 15); "

@@ -341,8 +341,12 @@ def body_motion(delta, delta_dot, delta_ddot):
 
 
 def rotation_angle(R_des, R) -> float:
-    """Angle (rad) of the rotation between two frames (3, 3): the orientation error."""
-    return float(np.arccos(np.clip((np.trace(R_des.T @ R) - 1.0) / 2.0, -1.0, 1.0)))
+    """Angle (rad) of the rotation between two frames (3, 3): the orientation error. From the
+    relative rotation's sine and cosine (atan2), so it keeps full precision at small angles where
+    arccos of the trace bottoms out near 1e-8 rad."""
+    E = R_des.T @ R
+    sin = 0.5 * np.linalg.norm([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    return float(np.arctan2(sin, 0.5 * (np.trace(E) - 1.0)))
 
 
 def _skew(w):
