@@ -69,7 +69,9 @@ def test_bad_robot_file_names_file_and_key(tmp_path, label, name, mutate, patter
 
 
 def test_unknown_robot_name():
-    with pytest.raises(ValueError, match=r"^no_such_robot: unknown robot name \(built-ins: pm_planar_3arm, pm_spatial_2arm, uy_3dof\)$"):
+    names = sorted(p.stem for p in BUILTIN.glob("*.yaml"))   # the files of conf/robot, read here
+    assert {"pm_planar_3arm", "pm_spatial_2arm", "pm_spatial_6dof", "uy_3dof"} <= set(names)
+    with pytest.raises(ValueError, match=rf"^no_such_robot: unknown robot name \(built-ins: {', '.join(names)}\)$"):
         freeflyer.load_robot("no_such_robot")
 
 
