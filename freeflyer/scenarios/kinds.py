@@ -7,9 +7,9 @@
                            (an antenna of 1 joint keeps its attitude, others are braked)
 :class:`SpatialCapture`    spatial; two arms of >= 3 joints (joints beyond the first three     generalized_force
                            braked while the hand is positioned; with
-                           ``scenario.params.hand_orientation`` arms of >= 6 joints, the hand's
-                           position and orientation controlled); an antenna of 2 joints
-                           keeps its boresight, others are braked
+                           ``scenario.params.hand_orientation`` arms of >= 6 joints, the
+                           hand's position and orientation controlled); an antenna of 2
+                           joints keeps its boresight, others are braked
 :class:`AttitudeSlew`      spatial; tracked arms of 3 joints, pointing appendages of 2         generalized_force
 :class:`JointMotion`       spatial; ``scenario.waypoints_deg`` gives one angle per joint       joint_rate
 :class:`StraightLine`      spatial; one appendage of 3 joints (RMRC inverts the 3 x 3 ``J*``)  joint_rate
