@@ -268,6 +268,48 @@ def _compose_for(command: str, overrides: list[str], groups: set[str]):
                            f"freeflyer {command} --help)") from None
 
 
+def _is_free_mapping(node) -> bool:
+    """Whether ``node`` is a mapping without a schema (``Dict[str, Any]``, e.g. Submitit's
+    ``additional_parameters``): any key is allowed in it."""
+    from omegaconf import DictConfig
+
+    return isinstance(node, DictConfig) and _schema_fields(node) is None
+
+
+def _compose_open(command: str, args: list[str], parsed, sweeping: bool, groups: set[str]):
+    """:func:`_compose_for` of the checks' overrides, returning ``(cfg, args, parsed)``. A plain
+    override that sets a free mapping (``hydra.launcher.additional_parameters={constraint: cpu}``)
+    or a new key in one (``hydra.launcher.additional_parameters.exclusive=true``) is made ``++``
+    (in the returned ``args`` too, which Hydra then gets): Hydra's struct mode refuses both as
+    "Could not override", although such a mapping takes any key. Any other error is raised."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import ConfigCompositionException
+
+    while True:
+        plain = _plain_overrides(command, parsed, sweeping, groups)
+        try:
+            return _compose_for(command, plain + _searchpath_of(args), groups), args, parsed
+        except ConfigCompositionException as exc:
+            m = re.match(r"Could not override '([^']+)'\.", str(exc))
+            key = m[1] if m else None
+            mine = [ov for ov in parsed if ov.key_or_group == key and not ov.input_line.lstrip().startswith("+")]
+            if not mine:
+                raise
+            try:
+                rest = [ov for ov in parsed if ov not in mine]
+                cfg = _compose(command, _plain_overrides(command, rest, sweeping, groups) + _searchpath_of(args))
+            except ConfigCompositionException:
+                raise exc from None
+            parent_key = key.rpartition(".")[0]
+            target = _node(cfg, key)
+            if not ((_is_free_mapping(target) and isinstance(mine[0].value(), dict))
+                    or (target is None and parent_key and _is_free_mapping(_node(cfg, parent_key)))):
+                raise exc from None
+        lines = {ov.input_line for ov in mine}
+        args = [f"++{a}" if a in lines else a for a in args]
+        parsed = OverridesParser.create().parse_overrides([a for a in _without_config_dir(args) if not a.startswith("-")])
+
+
 def check_command(command: str, args: list[str]) -> list[str]:
     """Every check of ``freeflyer <command> <args>`` that needs no simulation: the override
     syntax, composition (unknown keys and groups, types), string settings, ``+`` keys, output
@@ -293,8 +335,8 @@ def check_command(command: str, args: list[str]) -> list[str]:
             raise CommandError(f"{swept.key_or_group}: {swept.input_line.split('=', 1)[1]} is a sweep of several "
                                f"values; add -m (--multirun) to run each, or give one value")
     groups = command_groups(command)
-    plain = _plain_overrides(command, parsed, sweeping, groups)
-    cfg = _compose_for(command, plain + _searchpath_of(args), groups)
+    cfg, args, parsed = _compose_open(command, args, parsed, sweeping, groups)
+    overrides = [a for a in _without_config_dir(args) if not a.startswith("-")]
     typed = _typed_overrides(overrides, parsed, cfg)
     if typed != overrides:
         args = [{o: t for o, t in zip(overrides, typed)}.get(a, a) for a in args]
