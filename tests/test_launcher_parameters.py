@@ -33,6 +33,15 @@ def _sbatch_flag(key: str, value) -> str:
     return f"#SBATCH {flag}" if value is True else f"#SBATCH {flag}={value}"
 
 
+@pytest.fixture(autouse=True)
+def as_on_a_cluster(monkeypatch):
+    """Submitit's SLURM executor refuses to exist where ``srun`` is not on PATH; the script it
+    writes does not depend on it."""
+    import submitit.slurm.slurm as slurm
+
+    monkeypatch.setattr(slurm.SlurmExecutor, "affinity", classmethod(lambda cls: 2))
+
+
 @pytest.fixture(scope="module")
 def readme_args(tmp_path_factory):
     sweep = tmp_path_factory.mktemp("sweep")
