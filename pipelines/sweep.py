@@ -199,6 +199,22 @@ def _recorded_as(record: Path, status: str, message: str) -> bool:
     return rec["status"] == status and rec["message"] == message
 
 
+def in_progress_at_time_limit(plan: JobPlan) -> bool:
+    """Whether the run's record says it was the run in progress when its element reached its last
+    time limit (the sweeper launches such runs after the others: a run longer than the limit does
+    not keep the rest of an element from starting)."""
+    if plan.record is None or not plan.record.exists():
+        return False
+    try:
+        rec = records.read_record(plan.record)
+    except Exception:  # noqa: BLE001 -- damaged: rerun as any other
+        return False
+    return rec["status"] == "timeout" and rec["message"].startswith(TIME_LIMIT_IN_PROGRESS)
+
+
+TIME_LIMIT_IN_PROGRESS = "reached the time limit: in progress"
+
+
 def _timeout_like(exc: BaseException | None) -> bool:
     text = f"{type(exc).__name__}: {exc}".lower() if exc is not None else ""
     return "timed-out" in text or "timed out" in text or "timeout" in type(exc).__name__.lower()

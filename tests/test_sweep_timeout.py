@@ -77,3 +77,50 @@ def test_second_launcher_for_the_same_folder_is_refused_in_one_line(tmp_path, ca
     assert err.startswith("error: ") and "\n" not in err and "4242" in err
     marker.write_text(json.dumps({"job_id": "4242", "pid": 2 ** 22 + 7, "host": socket.gethostname()}))
     assert launcher._claim(tmp_path) == marker     # that launcher is gone: the folder is free
+
+
+def test_a_requeue_moves_the_run_in_progress_to_the_end_of_its_element():
+    # a run longer than the limit restarts at each requeue; first in the chunk, it would keep the
+    # element's other runs from ever starting (seen on slurm-wlm 22.05 with sim.t_final=3,5000,4)
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedLocalLauncher
+
+    launcher = PackedLocalLauncher(submitit_folder="unused")
+    chunk = [(["sim.t_final=3"], "k", 0, "a"), (["sim.t_final=5000"], "k", 1, "b"), (["sim.t_final=4"], "k", 2, "c")]
+    launcher._in_progress = 1
+    again = launcher.checkpoint(chunk, {})
+    assert [c[2] for c in again.args[0]] == [0, 2, 1] and again.args[1] == {}
+    launcher._in_progress = 2                      # already last: unchanged
+    assert launcher.checkpoint(chunk, {}).args[0] == chunk
+
+
+def test_last_time_limit_says_which_run_was_in_progress_and_which_had_not_started(tmp_path):
+    from types import SimpleNamespace
+
+    from freeflyer.pipelines.sweep import TIME_LIMIT_IN_PROGRESS, _timeout_like
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedLocalLauncher, _time_limit_file
+
+    stdout = tmp_path / "7_0_log.out"
+    _time_limit_file(stdout).write_text(json.dumps({"in_progress": 4, "not_started": [5]}))
+    job = SimpleNamespace(paths=SimpleNamespace(stdout=stdout))
+    chunk = [([], "k", 3, "a"), ([], "k", 4, "b"), ([], "k", 5, "c")]
+    cause = RuntimeError("Job not requeued because: timed-out too many times.")
+    done, running, waiting = PackedLocalLauncher._unfinished(job, chunk, cause)
+    assert done is cause                          # its record exists: the sweeper keeps it
+    assert _timeout_like(running) and _timeout_like(waiting)
+    assert f"reached the time limit: {running}".startswith(TIME_LIMIT_IN_PROGRESS)
+    assert str(waiting).startswith("not started") and "#4" in str(waiting)
+
+
+def test_the_sweeper_launches_runs_that_hit_a_time_limit_last(tmp_path):
+    from types import SimpleNamespace
+
+    from freeflyer.pipelines.sweep import TIME_LIMIT_IN_PROGRESS, in_progress_at_time_limit
+
+    cfg = compose_run(["sim.t_final=1"])
+    hit = records.write_failure(tmp_path, ["a=1"], "timeout", f"{TIME_LIMIT_IN_PROGRESS} (Submitit)", cfg)
+    waited = records.write_failure(tmp_path, ["a=2"], "timeout", "reached the time limit: not started (job #1 ...)",
+                                   compose_run(["sim.t_final=2"]))
+    plans = [SimpleNamespace(record=hit), SimpleNamespace(record=waited), SimpleNamespace(record=tmp_path / "none"),
+             SimpleNamespace(record=None)]
+    assert [in_progress_at_time_limit(p) for p in plans] == [True, False, False, False]
+    assert sorted(plans, key=in_progress_at_time_limit)[-1] is plans[0]

@@ -48,6 +48,7 @@ class FreeflyerSweeper(BasicSweeper):
         for warning in seed_sweep_warnings([p.cfg for p in plans]):
             log.warning(warning)
         pending = [p for p in plans if p.state == "pending"]
+        pending.sort(key=sw.in_progress_at_time_limit)   # runs that hit a time limit last (stable)
         n_invalid = sum(p.state == "invalid" for p in plans)
         n_complete = sum(p.state == "complete" for p in plans)
         print(f"sweep: {len(plans)} jobs: {len(pending)} to run, {n_complete} already complete, "

@@ -45,6 +45,23 @@ class TimeLimitReached(BaseException):
     """The element's last time-limit signal arrived: the run in progress stops without a record."""
 
 
+class ElementTimeout(RuntimeError):
+    """What the sweeper records for one run of an element that reached its last time limit: the
+    run that was in progress, or one the element had not started yet."""
+
+
+def _time_limit_file(stdout: Path) -> Path:
+    """``<element>_time_limit.json`` beside the element's logs: which run was in progress at the
+    last time-limit signal and which were not started (read by the submitting launcher)."""
+    return stdout.with_name(stdout.name.replace("_log.out", "_time_limit.json"))
+
+
+def _run_log_file(stdout: Path, num: int) -> Path:
+    """The run's own log: ``<element>_run<num>.log``, ``num`` the run's job number in the sweep
+    (stable across the element's requeues, which may reorder its chunk)."""
+    return stdout.with_name(stdout.name.replace("_log.out", f"_run{num}.log"))
+
+
 def derived_signal_delay_s(timeout_min: float) -> int:
     """Seconds before the time limit at which Submitit signals the element: 10 % of the limit,
     at least 2 s and at most 120 s (Submitit's default, far longer than a 1-minute limit)."""
@@ -110,6 +127,7 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
         (no record) and Submitit's ``UncompletedJobError`` ends the element: the sweeper records the
         runs without a fresh record ``timeout``."""
         state: dict = {"exc": None}
+        self._in_progress = None
         _guard_time_limit(state)
         try:
             import submitit
@@ -123,7 +141,8 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
             if state["exc"] is not None:
                 raise state["exc"]
             header = f"run {k + 1}/{len(chunk)} (job #{num}): {' '.join(filter_overrides(overrides))}"
-            log = None if stdout is None else stdout.with_name(stdout.name.replace("_log.out", f"_run{k + 1}.log"))
+            log = None if stdout is None else _run_log_file(stdout, num)
+            self._in_progress = k
             if log is not None:
                 os.environ["FREEFLYER_RUN_LOG"] = str(log)
                 os.environ["FREEFLYER_ELEMENT_LOG"] = str(stderr)
@@ -135,8 +154,27 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
             except TimeLimitReached:
                 print(f"[freeflyer] {header}: stopped at the time limit (no record; the sweeper records "
                       f"it and the rest of this element timeout)", file=sys.stderr, flush=True)
+                if stdout is not None:
+                    from freeflyer.results.writer import write_json_atomic
+
+                    write_json_atomic(_time_limit_file(stdout), {
+                        "in_progress": num, "not_started": [c[2] for c in chunk[k + 1:]]})
                 raise state["exc"] from None
+        self._in_progress = None
         return out
+
+    def checkpoint(self, chunk: list, singleton_state: dict):  # type: ignore[override]
+        """Submitit's requeue at a time-limit signal (one left): the same chunk, with the run that
+        was in progress moved to its end, so that a run longer than the limit does not keep the
+        element's other runs from ever starting (recorded runs skip themselves)."""
+        import submitit
+
+        k = getattr(self, "_in_progress", None)
+        if k is not None and 0 <= k < len(chunk) - 1:
+            print(f"[freeflyer] requeued: job #{chunk[k][2]} (in progress) moved to the end of this element",
+                  file=sys.stderr, flush=True)
+            chunk = [*chunk[:k], *chunk[k + 1:], chunk[k]]
+        return submitit.helpers.DelayedSubmission(self, chunk, singleton_state)
 
     def _executor(self, name: str):
         import submitit
@@ -182,6 +220,27 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
 
     def _results(self, job) -> list:
         return list(job.results()[0])
+
+    @staticmethod
+    def _unfinished(job, chunk: list, exc: BaseException) -> list:
+        """One exception per run of an element that ended without results: at its last time limit,
+        which run was in progress and which were not started (the element's ``_time_limit.json``)."""
+        try:
+            info = json.loads(_time_limit_file(Path(str(job.paths.stdout))).read_text())
+        except (OSError, ValueError):
+            return [exc] * len(chunk)
+        from freeflyer.pipelines.sweep import _one_line
+
+        text = _one_line(exc)
+        out = []
+        for _, _, num, _ in chunk:
+            if num == info.get("in_progress"):
+                out.append(ElementTimeout(f"in progress ({text})"))
+            elif num in info.get("not_started", ()):
+                out.append(ElementTimeout(f"not started (job #{info['in_progress']} of its element was in progress)"))
+            else:
+                out.append(exc)
+        return out
 
     # ------------------------------------------------------------------ one array per results folder
     def _claim(self, sweep_dir: Path) -> Path:
@@ -263,7 +322,7 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
                 rets = self._results(job)
                 logfile = str(job.paths.stdout)
             except Exception as exc:  # noqa: BLE001 -- timed out too often, cancelled, node failure
-                rets = [exc] * len(chunk)
+                rets = self._unfinished(job, chunk, exc)
                 logfile = str(job.paths.stderr)    # the traceback is in the element's .err
             for ret in rets:
                 try:
