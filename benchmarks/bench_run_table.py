@@ -65,6 +65,12 @@ def readme_queries(root: Path) -> None:
         return scope["out"]
     out, wall, cpu = timed(polars_query)
     print(f"README Polars query: {len(out)} groups, {wall:.2f} s wall, {cpu:.2f} s CPU")
+    cache = sql.replace(f"'{root}/runs/**/*.parquet'", f"'{root}/.hydra/run_table.parquet'")
+    assert cache != sql
+    again, wall, cpu = timed(lambda: duckdb.connect().sql(cache).fetchall())
+    assert again == rows
+    print(f"the same DuckDB query over the run-table cache (one file, load_run_table refreshed it): "
+          f"{wall:.2f} s wall, {cpu:.2f} s CPU")
 
 
 def timed(fn):
