@@ -124,3 +124,23 @@ def test_the_sweeper_launches_runs_that_hit_a_time_limit_last(tmp_path):
              SimpleNamespace(record=None)]
     assert [in_progress_at_time_limit(p) for p in plans] == [True, False, False, False]
     assert sorted(plans, key=in_progress_at_time_limit)[-1] is plans[0]
+
+
+@pytest.mark.parametrize("line, state", [
+    ("slurmstepd-n1: error: *** JOB 11 ON n1 CANCELLED AT 2026-12-18T03:35:17 ***", "CANCELLED"),
+    ("slurmstepd-n1: error: *** JOB 12 ON n1 CANCELLED AT 2026-12-18T03:35:17 DUE TO TIME LIMIT ***", "TIMEOUT"),
+    ("srun: error: n1: task 0: Killed", ""),
+])
+def test_without_accounting_an_element_that_left_the_queue_says_why(tmp_path, monkeypatch, line, state):
+    # on slurm-wlm 22.05 without slurmdbd, `scontrol show job` had forgotten a cancelled element
+    # (MinJobAge) by the time the launcher asked: its state is asked when it leaves the queue, and
+    # read from slurmstepd's line in the element's .err when scontrol does not know it
+    from types import SimpleNamespace
+
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedSlurmLauncher
+
+    err = tmp_path / "99999999_0_0_log.err"
+    err.write_text(f"[freeflyer] run 1/2 (job #0): a=1 -> x\n{line}\nsrun: forcing job termination\n")
+    job = SimpleNamespace(job_id="99999999_0", paths=SimpleNamespace(stderr=err))
+    monkeypatch.setenv("PATH", str(tmp_path))     # no scontrol (as when it has forgotten the job)
+    assert PackedSlurmLauncher._slurm_state(job) == state

@@ -360,6 +360,7 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
             print("warning: SLURM accounting (sacct) is not available: job states are polled with squeue/"
                   "scontrol instead (README 'On a SLURM cluster')", file=sys.stderr, flush=True)
         self._gone_at: dict = {}
+        self._gone_state: dict = {}
         return self._sacct
 
     def _queued(self, jobs) -> set:
@@ -386,20 +387,39 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
             if str(j.job_id) in queued:
                 done = False
                 continue
-            gone = self._gone_at.setdefault(str(j.job_id), now)
-            done = done and now - gone >= self.result_wait_s
+            if str(j.job_id) not in self._gone_at:   # why, asked now: slurmctld forgets it after MinJobAge
+                self._gone_at[str(j.job_id)] = now
+                self._gone_state[str(j.job_id)] = self._slurm_state(j)
+            done = done and now - self._gone_at[str(j.job_id)] >= self.result_wait_s
         return done
 
-    def _results(self, job) -> list:
-        if getattr(self, "_sacct", True) or job.paths.result_pickle.exists():
-            return list(job.results()[0])
-        state = ""
+    @staticmethod
+    def _slurm_state(job) -> str:
+        """``JobState`` of ``scontrol show job``, else the last ``*** JOB ... CANCELLED ...`` line
+        that slurmstepd wrote into the element's ``_log.err`` ("" when neither says)."""
         try:
             proc = subprocess.run(["scontrol", "show", "job", str(job.job_id)], capture_output=True, text=True,
                                   timeout=30)
             state = next((w.split("=", 1)[1] for w in proc.stdout.split() if w.startswith("JobState=")), "")
         except (OSError, subprocess.SubprocessError):
-            pass
+            state = ""
+        if state:
+            return state
+        try:
+            lines = [ln for ln in Path(str(job.paths.stderr)).read_text(errors="replace").splitlines()
+                     if ln.rstrip().endswith("***") and " JOB " in ln]
+        except OSError:
+            return ""
+        if not lines:
+            return ""
+        words = lines[-1].split("***")[1].split()   # JOB 11 ON localhost CANCELLED AT <time> [DUE TO TIME LIMIT]
+        state = words[4] if len(words) > 4 else ""
+        return "TIMEOUT" if "DUE TO TIME LIMIT" in lines[-1] else state
+
+    def _results(self, job) -> list:
+        if getattr(self, "_sacct", True) or job.paths.result_pickle.exists():
+            return list(job.results()[0])
+        state = self._gone_state.get(str(job.job_id)) or self._slurm_state(job)
         if state == "TIMEOUT":
             raise RuntimeError(f"element {job.job_id} timed out (SLURM state TIMEOUT) without a result")
         raise RuntimeError(f"element {job.job_id} left the queue without a result "
