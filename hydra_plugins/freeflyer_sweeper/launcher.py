@@ -343,9 +343,11 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
     tell that an element was cancelled or killed and would wait for ever: job states are then
     polled with ``squeue`` (an element that left the queue is over) and ``scontrol show job``
     (why: TIMEOUT, CANCELLED, NODE_FAIL ...), and an element that left the queue without a
-    result file is reported after a bounded wait (``result_wait_s``, for a shared filesystem's lag)."""
+    result file is reported at once when SLURM killed it (``KILLED`` states), else after a bounded
+    wait (``result_wait_s``, for a shared filesystem's lag)."""
     _EXECUTOR = "slurm"
     result_wait_s = 60.0
+    KILLED = ("CANCELLED", "TIMEOUT", "NODE_FAIL", "OUT_OF_MEMORY", "PREEMPTED", "BOOT_FAIL", "DEADLINE")
 
     def _check_accounting(self) -> bool:
         self._sacct = False
@@ -390,6 +392,8 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
             if str(j.job_id) not in self._gone_at:   # why, asked now: slurmctld forgets it after MinJobAge
                 self._gone_at[str(j.job_id)] = now
                 self._gone_state[str(j.job_id)] = self._slurm_state(j)
+            if (self._gone_state[str(j.job_id)].split() or [""])[0] in self.KILLED:
+                continue                          # killed by SLURM: no result is coming, no need to wait
             done = done and now - self._gone_at[str(j.job_id)] >= self.result_wait_s
         return done
 
