@@ -33,7 +33,7 @@ def test_time_limit_of_a_packed_element_records_timeout(tmp_path):
            "hydra.launcher.max_num_timeout=0", f"hydra.sweep.dir={tmp_path}"]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=180)
     assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-3000:]
-    assert "submitted 3 runs as 1 array elements (3 runs each)" in proc.stderr
+    assert "submitted 3 runs as 1 array element (3 runs each)" in proc.stderr
     (line,) = [ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: ")]
     table = load_run_table(tmp_path).set_index("sim_t_final")
     assert table.loc[5000.0, "status"] == "timeout" and "time limit" in table.loc[5000.0, "message"]

@@ -294,7 +294,8 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
                                    "elements": len(jobs), "submitted": time.time()})
         sizes = sorted({len(c) for c in chunks})
         each = f"{sizes[0]} runs each" if len(sizes) == 1 else f"{sizes[-1]} runs each, the last {sizes[0]}"
-        print(f"submitted {len(items)} runs as {len(jobs)} array elements ({each}), array {array_id} "
+        elements = f"{len(jobs)} array element" + ("s" if len(jobs) != 1 else "")
+        print(f"submitted {len(items)} runs as {elements} ({each}), array {array_id} "
               f"-> logs {Path(str(self.params['submitit_folder'])).parent}", file=sys.stderr, flush=True)
         last = ""
 
