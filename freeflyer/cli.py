@@ -307,7 +307,23 @@ def _compose_open(command: str, args: list[str], parsed, sweeping: bool, groups:
                 raise exc from None
         lines = {ov.input_line for ov in mine}
         args = [f"++{a}" if a in lines else a for a in args]
-        parsed = OverridesParser.create().parse_overrides([a for a in _without_config_dir(args) if not a.startswith("-")])
+        parsed = OverridesParser.create().parse_overrides(
+            [f"++{ov.input_line}" if ov.input_line in lines else ov.input_line for ov in parsed])
+
+
+def _open_mapping_args(command: str, args: list[str]) -> list[str]:
+    """``args`` with :func:`_compose_open`'s ``++`` for free mappings; unchanged when they do not
+    compose (Hydra then says why)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    valued = ("-c", "--cfg", "-p", "--package", "--info", "-i")   # their value is not an override
+    overrides = [a for i, a in enumerate(_without_config_dir(args)) if not a.startswith("-")
+                 and not (i and _without_config_dir(args)[i - 1] in valued and "=" not in a)]
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+        return _compose_open(command, args, parsed, any(a in _SWEEP_FLAGS for a in args), command_groups(command))[1]
+    except Exception:  # noqa: BLE001 -- left to Hydra's own error
+        return args
 
 
 def check_command(command: str, args: list[str]) -> list[str]:
@@ -571,7 +587,9 @@ def _dispatch(argv: list[str], program: str, verbosity: str | None = None) -> No
 
     argv = absolute_robot_args(_config_dir_first(argv))   # robot=<file>: absolute, ~ expanded
     question = any(a in _QUESTION_FLAGS or a.startswith("--info") for a in argv)
-    if not question:
+    if question:   # --cfg, --info ...: no checks, but a free mapping's override composes as in a run
+        argv = _open_mapping_args(command, argv)
+    else:
         argv = check_command(command, argv)
         if dry:
             print(f"ok: freeflyer {command} {' '.join(argv)}".rstrip() + " (checked; nothing run)")

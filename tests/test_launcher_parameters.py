@@ -105,3 +105,10 @@ def test_a_misspelt_launcher_parameter_is_still_refused_in_one_line():
         cli.check_command("run", ["-m", "hydra/launcher=slurm", "hydra.launcher.partitoin=cpu"])
     code, line = cli.describe_exception(info.value)
     assert line.startswith("hydra.launcher.partitoin: unknown key (did you mean 'partition'?"), line
+
+
+def test_the_free_mapping_composes_for_cfg_too():
+    # --cfg / --info skip the checks; the override is still handed to Hydra in the form it takes
+    args = ["hydra/launcher=slurm", "hydra.launcher.additional_parameters={mail_type: FAIL}", "--cfg", "hydra"]
+    assert cli._open_mapping_args("run", list(args)) == [args[0], "++" + args[1], *args[2:]]
+    assert cli._open_mapping_args("run", ["sim.t_final=2", "--cfg", "job"]) == ["sim.t_final=2", "--cfg", "job"]

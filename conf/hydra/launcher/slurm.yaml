@@ -10,7 +10,7 @@ signal_delay_s: null     # s before the limit Submitit signals (USR2); null: 10 
 name: run                # "run": the job is named freeflyer-<results folder name>
 account: null            # sbatch --account
 qos: null                # sbatch --qos
-additional_parameters: {}  # any other sbatch option, e.g. {constraint: cpu, exclusive: true}
+additional_parameters: {}  # any other sbatch option: 'hydra.launcher.additional_parameters={mail_type: FAIL, exclusive: true}'
 setup: null              # shell lines run before each element, e.g. ["module load python/3.11", "source venv/bin/activate"]
 cpus_per_task: 1         # runs are single-threaded
 mem_gb: 2
