@@ -6,12 +6,14 @@ compiled-model load); ``runs_per_job=20`` amortises that.
 
 Time limits (issue 19): Submitit sends the checkpoint signal (USR2) ``signal_delay_s`` before
 the limit (derived from ``timeout_min`` unless set). Before the last requeue the element is
-requeued and resumes: the runs it had recorded are skipped, the rest run. At the last one,
+requeued and resumes: the runs it had recorded are skipped, the rest run, the one that was in
+progress last (:meth:`_PackedSubmititLauncher.checkpoint`). At the last one,
 Submitit's ``UncompletedJobError`` is re-raised from the signal as :class:`TimeLimitReached`
 (a ``BaseException``: neither a run's ``except Exception`` nor logging's error handler can
 swallow it), so the run in progress is left without a record and the rest of the chunk is not
-started; the sweeper records them ``timeout``, replacing any older record. Each run's stdout and
-stderr go to its own file (``<element>_run<k>.log``, the record's ``log_path``; the element's
+started (``<element>_time_limit.json`` says which was which); the sweeper records them
+``timeout``, replacing any older record. Each run's stdout and stderr go to its own file
+(``<element>_run<k>.log``, ``k`` its job number, the record's ``log_path``; the element's
 ``.err`` is ``element_log``). While the array runs, the submitting terminal shows runs done /
 total and an ETA, counted from the run records on disk.
 """
