@@ -33,7 +33,7 @@ def test_time_limit_of_a_packed_element_records_timeout(tmp_path):
            "hydra.launcher.max_num_timeout=0", f"hydra.sweep.dir={tmp_path}"]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=180)
     assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-3000:]
-    assert "submitted 3 runs as 1 array elements (3 runs each)" in proc.stderr
+    assert "submitted 3 runs as 1 array element (3 runs each)" in proc.stderr
     (line,) = [ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: ")]
     table = load_run_table(tmp_path).set_index("sim_t_final")
     assert table.loc[5000.0, "status"] == "timeout" and "time limit" in table.loc[5000.0, "message"]
@@ -77,3 +77,70 @@ def test_second_launcher_for_the_same_folder_is_refused_in_one_line(tmp_path, ca
     assert err.startswith("error: ") and "\n" not in err and "4242" in err
     marker.write_text(json.dumps({"job_id": "4242", "pid": 2 ** 22 + 7, "host": socket.gethostname()}))
     assert launcher._claim(tmp_path) == marker     # that launcher is gone: the folder is free
+
+
+def test_a_requeue_moves_the_run_in_progress_to_the_end_of_its_element():
+    # a run longer than the limit restarts at each requeue; first in the chunk, it would keep the
+    # element's other runs from ever starting (seen on slurm-wlm 22.05 with sim.t_final=3,5000,4)
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedLocalLauncher
+
+    launcher = PackedLocalLauncher(submitit_folder="unused")
+    chunk = [(["sim.t_final=3"], "k", 0, "a"), (["sim.t_final=5000"], "k", 1, "b"), (["sim.t_final=4"], "k", 2, "c")]
+    launcher._in_progress = 1
+    again = launcher.checkpoint(chunk, {})
+    assert [c[2] for c in again.args[0]] == [0, 2, 1] and again.args[1] == {}
+    launcher._in_progress = 2                      # already last: unchanged
+    assert launcher.checkpoint(chunk, {}).args[0] == chunk
+
+
+def test_last_time_limit_says_which_run_was_in_progress_and_which_had_not_started(tmp_path):
+    from types import SimpleNamespace
+
+    from freeflyer.pipelines.sweep import TIME_LIMIT_IN_PROGRESS, _timeout_like
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedLocalLauncher, _time_limit_file
+
+    stdout = tmp_path / "7_0_log.out"
+    _time_limit_file(stdout).write_text(json.dumps({"in_progress": 4, "not_started": [5]}))
+    job = SimpleNamespace(paths=SimpleNamespace(stdout=stdout))
+    chunk = [([], "k", 3, "a"), ([], "k", 4, "b"), ([], "k", 5, "c")]
+    cause = RuntimeError("Job not requeued because: timed-out too many times.")
+    done, running, waiting = PackedLocalLauncher._unfinished(job, chunk, cause)
+    assert done is cause                          # its record exists: the sweeper keeps it
+    assert _timeout_like(running) and _timeout_like(waiting)
+    assert f"reached the time limit: {running}".startswith(TIME_LIMIT_IN_PROGRESS)
+    assert str(waiting).startswith("not started") and "#4" in str(waiting)
+
+
+def test_the_sweeper_launches_runs_that_hit_a_time_limit_last(tmp_path):
+    from types import SimpleNamespace
+
+    from freeflyer.pipelines.sweep import TIME_LIMIT_IN_PROGRESS, in_progress_at_time_limit
+
+    cfg = compose_run(["sim.t_final=1"])
+    hit = records.write_failure(tmp_path, ["a=1"], "timeout", f"{TIME_LIMIT_IN_PROGRESS} (Submitit)", cfg)
+    waited = records.write_failure(tmp_path, ["a=2"], "timeout", "reached the time limit: not started (job #1 ...)",
+                                   compose_run(["sim.t_final=2"]))
+    plans = [SimpleNamespace(record=hit), SimpleNamespace(record=waited), SimpleNamespace(record=tmp_path / "none"),
+             SimpleNamespace(record=None)]
+    assert [in_progress_at_time_limit(p) for p in plans] == [True, False, False, False]
+    assert sorted(plans, key=in_progress_at_time_limit)[-1] is plans[0]
+
+
+@pytest.mark.parametrize("line, state", [
+    ("slurmstepd-n1: error: *** JOB 11 ON n1 CANCELLED AT 2026-12-18T03:35:17 ***", "CANCELLED"),
+    ("slurmstepd-n1: error: *** JOB 12 ON n1 CANCELLED AT 2026-12-18T03:35:17 DUE TO TIME LIMIT ***", "TIMEOUT"),
+    ("srun: error: n1: task 0: Killed", ""),
+])
+def test_without_accounting_an_element_that_left_the_queue_says_why(tmp_path, monkeypatch, line, state):
+    # on slurm-wlm 22.05 without slurmdbd, `scontrol show job` had forgotten a cancelled element
+    # (MinJobAge) by the time the launcher asked: its state is asked when it leaves the queue, and
+    # read from slurmstepd's line in the element's .err when scontrol does not know it
+    from types import SimpleNamespace
+
+    from hydra_plugins.freeflyer_sweeper.launcher import PackedSlurmLauncher
+
+    err = tmp_path / "99999999_0_0_log.err"
+    err.write_text(f"[freeflyer] run 1/2 (job #0): a=1 -> x\n{line}\nsrun: forcing job termination\n")
+    job = SimpleNamespace(job_id="99999999_0", paths=SimpleNamespace(stderr=err))
+    monkeypatch.setenv("PATH", str(tmp_path))     # no scontrol (as when it has forgotten the job)
+    assert PackedSlurmLauncher._slurm_state(job) == state

@@ -6,12 +6,14 @@ compiled-model load); ``runs_per_job=20`` amortises that.
 
 Time limits (issue 19): Submitit sends the checkpoint signal (USR2) ``signal_delay_s`` before
 the limit (derived from ``timeout_min`` unless set). Before the last requeue the element is
-requeued and resumes: the runs it had recorded are skipped, the rest run. At the last one,
+requeued and resumes: the runs it had recorded are skipped, the rest run, the one that was in
+progress last (:meth:`_PackedSubmititLauncher.checkpoint`). At the last one,
 Submitit's ``UncompletedJobError`` is re-raised from the signal as :class:`TimeLimitReached`
 (a ``BaseException``: neither a run's ``except Exception`` nor logging's error handler can
 swallow it), so the run in progress is left without a record and the rest of the chunk is not
-started; the sweeper records them ``timeout``, replacing any older record. Each run's stdout and
-stderr go to its own file (``<element>_run<k>.log``, the record's ``log_path``; the element's
+started (``<element>_time_limit.json`` says which was which); the sweeper records them
+``timeout``, replacing any older record. Each run's stdout and stderr go to its own file
+(``<element>_run<k>.log``, ``k`` its job number, the record's ``log_path``; the element's
 ``.err`` is ``element_log``). While the array runs, the submitting terminal shows runs done /
 total and an ETA, counted from the run records on disk.
 """
@@ -43,6 +45,23 @@ MARKER = "array.json"   # <sweep dir>/.submitit/array.json: the array this resul
 
 class TimeLimitReached(BaseException):
     """The element's last time-limit signal arrived: the run in progress stops without a record."""
+
+
+class ElementTimeout(RuntimeError):
+    """What the sweeper records for one run of an element that reached its last time limit: the
+    run that was in progress, or one the element had not started yet."""
+
+
+def _time_limit_file(stdout: Path) -> Path:
+    """``<element>_time_limit.json`` beside the element's logs: which run was in progress at the
+    last time-limit signal and which were not started (read by the submitting launcher)."""
+    return stdout.with_name(stdout.name.replace("_log.out", "_time_limit.json"))
+
+
+def _run_log_file(stdout: Path, num: int) -> Path:
+    """The run's own log: ``<element>_run<num>.log``, ``num`` the run's job number in the sweep
+    (stable across the element's requeues, which may reorder its chunk)."""
+    return stdout.with_name(stdout.name.replace("_log.out", f"_run{num}.log"))
 
 
 def derived_signal_delay_s(timeout_min: float) -> int:
@@ -110,6 +129,7 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
         (no record) and Submitit's ``UncompletedJobError`` ends the element: the sweeper records the
         runs without a fresh record ``timeout``."""
         state: dict = {"exc": None}
+        self._in_progress = None
         _guard_time_limit(state)
         try:
             import submitit
@@ -123,7 +143,8 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
             if state["exc"] is not None:
                 raise state["exc"]
             header = f"run {k + 1}/{len(chunk)} (job #{num}): {' '.join(filter_overrides(overrides))}"
-            log = None if stdout is None else stdout.with_name(stdout.name.replace("_log.out", f"_run{k + 1}.log"))
+            log = None if stdout is None else _run_log_file(stdout, num)
+            self._in_progress = k
             if log is not None:
                 os.environ["FREEFLYER_RUN_LOG"] = str(log)
                 os.environ["FREEFLYER_ELEMENT_LOG"] = str(stderr)
@@ -135,8 +156,27 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
             except TimeLimitReached:
                 print(f"[freeflyer] {header}: stopped at the time limit (no record; the sweeper records "
                       f"it and the rest of this element timeout)", file=sys.stderr, flush=True)
+                if stdout is not None:
+                    from freeflyer.results.writer import write_json_atomic
+
+                    write_json_atomic(_time_limit_file(stdout), {
+                        "in_progress": num, "not_started": [c[2] for c in chunk[k + 1:]]})
                 raise state["exc"] from None
+        self._in_progress = None
         return out
+
+    def checkpoint(self, chunk: list, singleton_state: dict):  # type: ignore[override]
+        """Submitit's requeue at a time-limit signal (one left): the same chunk, with the run that
+        was in progress moved to its end, so that a run longer than the limit does not keep the
+        element's other runs from ever starting (recorded runs skip themselves)."""
+        import submitit
+
+        k = getattr(self, "_in_progress", None)
+        if k is not None and 0 <= k < len(chunk) - 1:
+            print(f"[freeflyer] requeued: job #{chunk[k][2]} (in progress) moved to the end of this element",
+                  file=sys.stderr, flush=True)
+            chunk = [*chunk[:k], *chunk[k + 1:], chunk[k]]
+        return submitit.helpers.DelayedSubmission(self, chunk, singleton_state)
 
     def _executor(self, name: str):
         import submitit
@@ -182,6 +222,27 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
 
     def _results(self, job) -> list:
         return list(job.results()[0])
+
+    @staticmethod
+    def _unfinished(job, chunk: list, exc: BaseException) -> list:
+        """One exception per run of an element that ended without results: at its last time limit,
+        which run was in progress and which were not started (the element's ``_time_limit.json``)."""
+        try:
+            info = json.loads(_time_limit_file(Path(str(job.paths.stdout))).read_text())
+        except (OSError, ValueError):
+            return [exc] * len(chunk)
+        from freeflyer.pipelines.sweep import _one_line
+
+        text = _one_line(exc)
+        out = []
+        for _, _, num, _ in chunk:
+            if num == info.get("in_progress"):
+                out.append(ElementTimeout(f"in progress ({text})"))
+            elif num in info.get("not_started", ()):
+                out.append(ElementTimeout(f"not started (job #{info['in_progress']} of its element was in progress)"))
+            else:
+                out.append(exc)
+        return out
 
     # ------------------------------------------------------------------ one array per results folder
     def _claim(self, sweep_dir: Path) -> Path:
@@ -235,7 +296,8 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
                                    "elements": len(jobs), "submitted": time.time()})
         sizes = sorted({len(c) for c in chunks})
         each = f"{sizes[0]} runs each" if len(sizes) == 1 else f"{sizes[-1]} runs each, the last {sizes[0]}"
-        print(f"submitted {len(items)} runs as {len(jobs)} array elements ({each}), array {array_id} "
+        elements = f"{len(jobs)} array element" + ("s" if len(jobs) != 1 else "")
+        print(f"submitted {len(items)} runs as {elements} ({each}), array {array_id} "
               f"-> logs {Path(str(self.params['submitit_folder'])).parent}", file=sys.stderr, flush=True)
         last = ""
 
@@ -263,7 +325,7 @@ class _PackedSubmititLauncher(BaseSubmititLauncher):
                 rets = self._results(job)
                 logfile = str(job.paths.stdout)
             except Exception as exc:  # noqa: BLE001 -- timed out too often, cancelled, node failure
-                rets = [exc] * len(chunk)
+                rets = self._unfinished(job, chunk, exc)
                 logfile = str(job.paths.stderr)    # the traceback is in the element's .err
             for ret in rets:
                 try:
@@ -284,9 +346,11 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
     tell that an element was cancelled or killed and would wait for ever: job states are then
     polled with ``squeue`` (an element that left the queue is over) and ``scontrol show job``
     (why: TIMEOUT, CANCELLED, NODE_FAIL ...), and an element that left the queue without a
-    result file is reported after a bounded wait (``result_wait_s``, for a shared filesystem's lag)."""
+    result file is reported at once when SLURM killed it (``KILLED`` states), else after a bounded
+    wait (``result_wait_s``, for a shared filesystem's lag)."""
     _EXECUTOR = "slurm"
     result_wait_s = 60.0
+    KILLED = ("CANCELLED", "TIMEOUT", "NODE_FAIL", "OUT_OF_MEMORY", "PREEMPTED", "BOOT_FAIL", "DEADLINE")
 
     def _check_accounting(self) -> bool:
         self._sacct = False
@@ -301,6 +365,7 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
             print("warning: SLURM accounting (sacct) is not available: job states are polled with squeue/"
                   "scontrol instead (README 'On a SLURM cluster')", file=sys.stderr, flush=True)
         self._gone_at: dict = {}
+        self._gone_state: dict = {}
         return self._sacct
 
     def _queued(self, jobs) -> set:
@@ -327,20 +392,41 @@ class PackedSlurmLauncher(_PackedSubmititLauncher):
             if str(j.job_id) in queued:
                 done = False
                 continue
-            gone = self._gone_at.setdefault(str(j.job_id), now)
-            done = done and now - gone >= self.result_wait_s
+            if str(j.job_id) not in self._gone_at:   # why, asked now: slurmctld forgets it after MinJobAge
+                self._gone_at[str(j.job_id)] = now
+                self._gone_state[str(j.job_id)] = self._slurm_state(j)
+            if (self._gone_state[str(j.job_id)].split() or [""])[0] in self.KILLED:
+                continue                          # killed by SLURM: no result is coming, no need to wait
+            done = done and now - self._gone_at[str(j.job_id)] >= self.result_wait_s
         return done
 
-    def _results(self, job) -> list:
-        if getattr(self, "_sacct", True) or job.paths.result_pickle.exists():
-            return list(job.results()[0])
-        state = ""
+    @staticmethod
+    def _slurm_state(job) -> str:
+        """``JobState`` of ``scontrol show job``, else the last ``*** JOB ... CANCELLED ...`` line
+        that slurmstepd wrote into the element's ``_log.err`` ("" when neither says)."""
         try:
             proc = subprocess.run(["scontrol", "show", "job", str(job.job_id)], capture_output=True, text=True,
                                   timeout=30)
             state = next((w.split("=", 1)[1] for w in proc.stdout.split() if w.startswith("JobState=")), "")
         except (OSError, subprocess.SubprocessError):
-            pass
+            state = ""
+        if state:
+            return state
+        try:
+            lines = [ln for ln in Path(str(job.paths.stderr)).read_text(errors="replace").splitlines()
+                     if ln.rstrip().endswith("***") and " JOB " in ln]
+        except OSError:
+            return ""
+        if not lines:
+            return ""
+        words = lines[-1].split("***")[1].split()   # JOB 11 ON localhost CANCELLED AT <time> [DUE TO TIME LIMIT]
+        state = words[4] if len(words) > 4 else ""
+        return "TIMEOUT" if "DUE TO TIME LIMIT" in lines[-1] else state
+
+    def _results(self, job) -> list:
+        if getattr(self, "_sacct", True) or job.paths.result_pickle.exists():
+            return list(job.results()[0])
+        state = self._gone_state.get(str(job.job_id)) or self._slurm_state(job)
         if state == "TIMEOUT":
             raise RuntimeError(f"element {job.job_id} timed out (SLURM state TIMEOUT) without a result")
         raise RuntimeError(f"element {job.job_id} left the queue without a result "
