@@ -11,13 +11,17 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["ControlError", "GAIN_GROUPS", "OutputSelection", "Reference", "TaskSpaceController", "allocate",
+__all__ = ["ControlError", "GAIN_GROUPS", "MEASUREMENT_PARAMS", "OutputSelection", "Reference", "TaskSpaceController", "allocate",
            "expand_gains", "saturate", "state_in_model", "wrap_angle"]
 
 # The output groups a scenario's rows belong to (freeflyer.control.protocol.ControllerContext):
 # gains are given per group and expanded to the robot's rows, so one controller config fits every
 # robot a scenario runs on (P&M §IV.2 gives its gains this way: x0, y0 | theta0 | arms | delta^(3)).
 GAIN_GROUPS = ("spacecraft_position", "spacecraft_attitude", "arms", "pointing", "braked")
+# controller.params of every built-in task-space controller: the measurement strategy of P&M §III.1
+# (freeflyer.control.measurement)
+MEASUREMENT_PARAMS = {"measurement": "inertial | estimated | mixed (P&M §III.1)",
+                      "inertial_from_s": "s, mixed: inertial feedback from this time on"}
 
 
 class ControlError(RuntimeError):
@@ -189,15 +193,19 @@ class TaskSpaceController:
     """
 
     command_level = "generalized_force"
+    #: ``controller.params`` keys -> what they are: the §III.1 measurement strategy (every built-in)
+    PARAMS = MEASUREMENT_PARAMS
 
     @classmethod
     def from_config(cls, model, config: Mapping[str, Any], context) -> "TaskSpaceController":
         """From the run's ``controller`` config: ``kp``, ``kd``, ``ki`` per output group (or
         per row), ``controller.gains_by_scenario.<scenario>`` instead when the scenario has its own
-        gains there; the controller takes no ``params``. See :func:`expand_gains`."""
+        gains there; ``params``: the keys of :attr:`PARAMS` (``measurement``, ``inertial_from_s``:
+        :mod:`freeflyer.control.measurement`; MB1 and TJ also ``euler_switching``). See :func:`expand_gains`."""
+        from freeflyer.control.measurement import with_measurement
         from freeflyer.control.protocol import check_params
 
-        check_params(config.get("params"), {})
+        params = check_params(config.get("params"), cls.PARAMS)
         by = config.get("gains_by_scenario") or {}
         prefix, gains = ((f"controller.gains_by_scenario.{context.scenario}", by[context.scenario])
                          if context.scenario in by else ("controller", config))
@@ -208,7 +216,13 @@ class TaskSpaceController:
             if value is None:
                 raise ValueError(f"{prefix}.{name}: {config.get('name', cls.__name__)} needs gains "
                                  f"(per output group: {', '.join(dict.fromkeys(groups))})")
-        return cls(model, kp, kd, expand_gains(gains.get("ki"), groups, f"{prefix}.ki", allow_zero=True))
+        controller = cls(model, kp, kd, expand_gains(gains.get("ki"), groups, f"{prefix}.ki", allow_zero=True))
+        controller.configure(params)
+        return with_measurement(controller, params)
+
+    def configure(self, params: Mapping[str, Any]) -> None:
+        """Apply the controller's own ``controller.params`` (checked against :attr:`PARAMS`);
+        the measurement keys are the loop's (:mod:`freeflyer.control.measurement`)."""
 
     def __init__(self, model, kp, kd, ki=None):
         self.model = model

@@ -19,8 +19,9 @@ class TJController(MB1Controller):
     name = "tj"
 
     def __call__(self, t, q, v, sel: OutputSelection, ref: Reference, dt: float = 0.0):
+        q, v, ref, R_set = self._enter_euler_set(t, q, v, sel, ref)
         qd, qd_dot, S0, J, y, y_dot = self.outputs(sel, q, v)
         e, e_dot = tracking_errors(sel, y, y_dot, ref)
         self._integral += e * dt
         Q_delta = J.T @ (self.kp * e + self.kd * e_dot + self.ki * self._integral)
-        return self._to_generalized_forces(Q_delta, S0), e
+        return self._leave_euler_set(self._to_generalized_forces(Q_delta, S0), R_set), e

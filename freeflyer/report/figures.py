@@ -119,9 +119,6 @@ def fig_pm2_singularity(df, extras=None) -> Figure:
     axb.set_ylabel("pitch β (deg)")
     axb.set_title("(b) pitch angle, actual and desired (T0 = Rz(γ) Ry(β) Rx(α))", fontsize=9)
     axb.legend(fontsize=8)
-    from freeflyer.control.mb1 import S0_COND_LIMIT
-
-    axc.axhline(S0_COND_LIMIT, color="r", ls="--", lw=0.8, label="MB1 limit")
     axc.set_ylabel("cond S0(δ) (-)")
     axc.set_xlabel("t (s)")
     axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude", fontsize=9)
