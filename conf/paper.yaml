@@ -23,6 +23,18 @@ runs:
   # Fig. 2: through the Euler-angle singularity, on pm_spatial_2arm (arms and antenna active)
   - [scenario=pm_3d_singularity, controller=mb1]
   - [scenario=pm_3d_singularity, controller=mb2]
+  # ... and what makes MB1's Eq. (15)/(19) inversion hurt there (nothing imposed, README "Fig. 2"):
+  # the sample rate (20 Hz), with the model error of Fig. 7 (10 %), and stiff gains (kp 100, kd 20,
+  # commands far past the actuator limits at the crossing); then the paper's remedy, switching the
+  # Euler-angle set, under the last of these
+  - [scenario=pm_3d_singularity, controller=mb1, sim.control_rate=20]
+  - [scenario=pm_3d_singularity, controller=mb1, sim.control_rate=20, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_3d_singularity, controller=mb1, controller.name=mb1_stiff, sim.control_rate=20, uncertainty.level=0.1, uncertainty.seed=0, controller.gains_by_scenario.pm_3d_singularity.kp.spacecraft_position=100, controller.gains_by_scenario.pm_3d_singularity.kd.spacecraft_position=20, controller.gains_by_scenario.pm_3d_singularity.kp.spacecraft_attitude=100, controller.gains_by_scenario.pm_3d_singularity.kd.spacecraft_attitude=20, controller.gains_by_scenario.pm_3d_singularity.kp.arms=100, controller.gains_by_scenario.pm_3d_singularity.kd.arms=20, controller.gains_by_scenario.pm_3d_singularity.kp.pointing=100, controller.gains_by_scenario.pm_3d_singularity.kd.pointing=20]
+  - [scenario=pm_3d_singularity, controller=mb1, controller.name=mb1_switch, +controller.params.euler_switching=true, sim.control_rate=20, uncertainty.level=0.1, uncertainty.seed=0, controller.gains_by_scenario.pm_3d_singularity.kp.spacecraft_position=100, controller.gains_by_scenario.pm_3d_singularity.kd.spacecraft_position=20, controller.gains_by_scenario.pm_3d_singularity.kp.spacecraft_attitude=100, controller.gains_by_scenario.pm_3d_singularity.kd.spacecraft_attitude=20, controller.gains_by_scenario.pm_3d_singularity.kp.arms=100, controller.gains_by_scenario.pm_3d_singularity.kd.arms=20, controller.gains_by_scenario.pm_3d_singularity.kp.pointing=100, controller.gains_by_scenario.pm_3d_singularity.kd.pointing=20]
+  # §III.1 measurement strategies, MB1 at 10 %: the state estimated by integrating the controller's
+  # model in real time from t = 0, and mixed (estimated, inertial from 10 s: the terminal phase)
+  - [scenario=pm_capture, controller=mb1, controller.name=mb1_estimated, +controller.params.measurement=estimated, uncertainty.level=0.1, uncertainty.seed=0]
+  - [scenario=pm_capture, controller=mb1, controller.name=mb1_mixed, +controller.params.measurement=mixed, +controller.params.inertial_from_s=10, uncertainty.level=0.1, uncertainty.seed=0]
   # P&M in three dimensions: pm_spatial_2arm chasing and capturing a tumbling target, 10 % model
   # error as Fig. 7, and MB1 / MB2 with an exact model
   - [scenario=pm_spatial_capture, controller=mb1, uncertainty.level=0.1, uncertainty.seed=0]

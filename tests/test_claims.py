@@ -76,16 +76,30 @@ def _baseline():
     runs.append(fig6)
     # Fig. 2: MB1 stops at S0 at 4.74 s with its error grown, MB2 tracks to 105 deg
     t1 = T[T <= 4.74]
-    sing = {"scenario.name": "pm_3d_singularity", "robot.name": "pm_spatial_2arm"}
+    sing = {"scenario.name": "pm_3d_singularity", "robot.name": "pm_spatial_2arm", "sim.control_rate": 100.0,
+            "uncertainty.level": 0.0}
     runs.append(_run("sing/mb1", {**sing, "controller.name": "mb1"},
                      {"t": t1, "phase": ["slew"] * len(t1), "sc_att_err": 1e-5 * np.exp(t1),
                       "beta": np.radians(75 + 30 * t1 / 9.5), "S0_cond": 1.0 / np.abs(np.cos(np.radians(
                           75 + 30 * t1 / 9.5)))}, status="failed",
-                     message="t = 4.740 s: MB1: S0(delta) of Eq. (15) ill-conditioned (cond S0 = 2e+03 > 1000)"))
+                     message="t = 4.740 s: MB1: S0(delta) of Eq. (15) is singular at beta = 90.000000 deg"))
     t2 = T[T <= 12.0]
     runs.append(_run("sing/mb2", {**sing, "controller.name": "mb2"},
                      {"t": t2, "phase": ["slew"] * len(t2), "sc_att_err": 1e-5 * np.ones_like(t2),
                       "beta": np.radians(75 + 30 * np.minimum(t2, 9.5) / 9.5), "S0_cond": np.ones_like(t2)}))
+    # Fig. 2's remedy: MB1 switching Euler-angle sets (stiff gains, 20 Hz, 10 %) tracks to 105 deg
+    runs.append(_run("sing/mb1_switch", {**sing, "controller.name": "mb1_switch", "sim.control_rate": 20.0,
+                                         "uncertainty.level": 0.1},
+                     {"t": t2, "phase": ["slew"] * len(t2), "sc_att_err": 2e-5 * np.ones_like(t2),
+                      "beta": np.radians(75 + 30 * np.minimum(t2, 9.5) / 9.5), "S0_cond": np.ones_like(t2),
+                      "u_cmd_peak_ratio": 0.1 * np.ones_like(t2), "saturated_steps": np.zeros_like(t2)}))
+    # §III.1: the state estimated from the controller's model drifts; mixed recovers by the end
+    est = _pm_capture_run("pm/mb1_estimated/0", "mb1_estimated", 0, err_scale=1000.0)
+    est.loc[est.index[-1], "ee_pos_err_arm1_ee"] = 5e-4
+    runs.append(est)
+    mixed = _pm_capture_run("pm/mb1_mixed/0", "mb1_mixed", 0, err_scale=1000.0)
+    mixed.loc[mixed.index[-1], "ee_pos_err_arm1_ee"] = 1e-6
+    runs.append(mixed)
     # pm_spatial_capture
     sp = {"scenario.name": "pm_spatial_capture", "robot.name": "pm_spatial_2arm"}
     for ctrl, level, peak in (("mb1", 0.0, 5e-5), ("mb2", 0.0, 5e-5), ("mb1", 0.1, 1e-4), ("tj", 0.1, 4e-3)):
@@ -295,12 +309,23 @@ CONDITIONS = {
         "MB1 failed or diverged": lambda df, ex: df.loc.__setitem__((_rows(df, run="sing/mb1"), "status"), "error"),
         "MB1 ok is not failing": _mb1_sing_ok,
         "MB1 message names S0": _sing_message("t = 4.740 s: MB1: output Jacobian J_q_hat is singular (Eq. 21)"),
-        "MB1 stops no earlier than 4.5 s": _sing_message("t = 4.400 s: MB1: S0(delta) of Eq. (15) ill-conditioned"),
-        "MB1 stops no later than 5.0 s": _sing_message("t = 5.100 s: MB1: S0(delta) of Eq. (15) ill-conditioned"),
+        "MB1 stops no earlier than 4.5 s": _sing_message("t = 4.400 s: MB1: S0(delta) of Eq. (15) is singular"),
+        "MB1 stops no later than 5.0 s": _sing_message("t = 5.100 s: MB1: S0(delta) of Eq. (15) is singular"),
         "MB2 ok": _mb2_status("missed"),
         "MB2 attitude error <= 0.1 deg": _at_sample("sc_att_err", np.radians(0.2), 100, run="sing/mb2"),
         "MB2 beta past 90 deg at the end": _at_sample("beta", np.radians(89.0), -1, run="sing/mb2")},
     "pm_fig2_error_grows": {"growth >= 2": _no_error_growth},
+    "pm_fig2_euler_switching": {
+        "ends ok": lambda df, ex: df.loc.__setitem__((_rows(df, run="sing/mb1_switch"), "status"), "missed"),
+        "error <= 0.1 deg before the crossing": _set_where("sc_att_err", np.radians(0.2), lambda t: (t > 4.3) & (t < 4.7),
+                                                          run="sing/mb1_switch"),
+        "error <= 0.1 deg after the crossing": _at_sample("sc_att_err", np.radians(0.2), 120, run="sing/mb1_switch"),
+        "beta past 90 deg at the end": _at_sample("beta", np.radians(89.0), -1, run="sing/mb1_switch"),
+        "nothing non-finite": _at_sample("u_cmd_peak_ratio", np.inf, 95, run="sing/mb1_switch")},
+    "pm_measurement_strategies": {
+        "estimated >= 10x inertial": _set_where("ee_pos_err_arm1_ee", 5e-4, lambda t: t < 19.9,
+                                                run="pm/mb1_estimated/0"),   # 5x the inertial peak
+        "mixed final <= 1/10 estimated final": _at_sample("ee_pos_err_arm1_ee", 1e-4, -1, run="pm/mb1_mixed/0")},
     "pm_table1_cost_growth": {
         "TJ law exponent within 0.2": _ops_planar("law_tj_mul", lambda r: r["N"] ** 3),
         "MB1 law exponent within 0.2": _ops_planar("law_mb1_mul", lambda r: 20 * r["N"] ** 2),

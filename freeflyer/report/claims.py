@@ -276,9 +276,22 @@ def _pm6_ee(df, extras):
 _T_SING = 4.75  # s, the slew's beta = 90 deg crossing (Fig. 2)
 
 
+# The Fig. 2 runs (conf/paper.yaml): the paper's (exact model, 100 Hz, kp = kd = 4), then the
+# conditions under which MB1's Euler-angle inversion hurts -- the sample rate (20 Hz), with 10 % model
+# error, and stiff gains (mb1_stiff) -- and the paper's remedy under the last (mb1_switch).
+_FIG2 = {"scenario.name": "pm_3d_singularity"}
+_FIG2_VARIANTS = {  # tag -> selection keys
+    "mb1_20hz": {"controller.name": "mb1", "sim.control_rate": 20.0, "uncertainty.level": 0.0},
+    "mb1_20hz_me10": {"controller.name": "mb1", "sim.control_rate": 20.0, "uncertainty.level": 0.1},
+    "mb1_stiff_20hz_me10": {"controller.name": "mb1_stiff"},
+    "mb1_switch_stiff_20hz_me10": {"controller.name": "mb1_switch"},
+}
+
+
 def _fig2_runs(df):
-    return [select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "Fig. 2")
-            for c in ("mb1", "mb2")]
+    return [select_run(df, {**_FIG2, "controller.name": "mb1", "sim.control_rate": 100.0, "uncertainty.level": 0.0},
+                       "Fig. 2"),
+            select_run(df, {**_FIG2, "controller.name": "mb2"}, "Fig. 2")]
 
 
 def _failure_time(run):
@@ -289,22 +302,75 @@ def _failure_time(run):
         return float(_arr(run, "t")[-1])
 
 
+def fig2_singularity_measures(run) -> dict:
+    """What an MB1 run of pm_3d_singularity does round the beta = 90 deg crossing at 4.75 s: status,
+    the peak attitude error (deg) for t <= 3 s, in the 0.5 s before the crossing and after it (to t_f),
+    the peak command over its limit (before clipping, ``u_cmd_peak_ratio``) before and within
+    0.25 s of the crossing, the control steps that clipped an actuator, the peak cond S0 at the
+    samples, and the samples with a non-finite value."""
+    t, e = _arr(run, "t"), _arr(run, "sc_att_err") / DEG
+    num = run.select_dtypes("number")
+    m = {"status": run.attrs["status"], "message": run.attrs.get("message", ""), "t_end_s": float(t[-1])}
+
+    def peak(x, mask):
+        return float(np.nanmax(x[mask])) if mask.any() else float("nan")
+
+    m["att_err_peak_t_le_3s_deg"] = peak(e, t <= 3.0)
+    m["att_err_peak_approach_deg"] = peak(e, (t > _T_SING - 0.5) & (t < _T_SING))
+    m["att_err_peak_after_deg"] = peak(e, (t > _T_SING) & (t <= 2 * _T_SING))
+    if "u_cmd_peak_ratio" in run.columns:
+        r = _arr(run, "u_cmd_peak_ratio")
+        m["u_cmd_over_limit_peak_before"] = peak(r, t < _T_SING - 0.25)
+        m["u_cmd_over_limit_peak_crossing"] = peak(r, np.abs(t - _T_SING) <= 0.25)
+        m["saturated_steps"] = int(np.nansum(_arr(run, "saturated_steps")))
+    m["S0_cond_peak"] = float(np.nanmax(_arr(run, "S0_cond")))
+    vals = num.loc[:, num.notna().any()].to_numpy(float)   # the dataset's other runs' columns are NaN here
+    m["nonfinite_samples"] = int((~np.isfinite(vals)).any(axis=1).sum())
+    return m
+
+
+def _fig2_variants(df) -> dict:
+    out = {}
+    for tag, keys in _FIG2_VARIANTS.items():
+        try:
+            out[tag] = fig2_singularity_measures(select_run(df, {**_FIG2, **keys}))
+        except NotInDataset:
+            continue
+    return out
+
+
 def _pm2(df, extras):
     mb1, mb2 = _fig2_runs(df)
     t_fail = _failure_time(mb1) if mb1.attrs["status"] != "ok" else None
     m = {"mb1_status": mb1.attrs["status"], "mb1_message": mb1.attrs.get("message", ""),
          "mb1_stop_t_s": t_fail, "mb1_peak_beta_deg": float(np.nanmax(_arr(mb1, "beta")) / DEG),
-         "mb1_peak_S0_cond": float(np.nanmax(_arr(mb1, "S0_cond"))), "mb2_status": mb2.attrs["status"],
+         "mb1_final_beta_deg": float(_arr(mb1, "beta")[-1] / DEG),
+         "mb1": fig2_singularity_measures(mb1), "mb2_status": mb2.attrs["status"],
          "mb2_peak_att_err_deg": float(np.nanmax(_arr(mb2, "sc_att_err")) / DEG),
          "mb2_final_beta_deg": float(_arr(mb2, "beta")[-1] / DEG), "mb2_t_end_s": float(_arr(mb2, "t")[-1])}
-    mb1_fails_at_S0 = (mb1.attrs["status"] in ("failed", "diverged") and "S0" in m["mb1_message"]
-                       and t_fail is not None and _in(_T_SING - 0.25, t_fail, _T_SING + 0.25))
+    m.update(_fig2_variants(df))
+    msg = m["mb1_message"]
+    mb1_fails = (mb1.attrs["status"] in ("failed", "diverged") and ("S0" in msg or "not finite" in msg)
+                 and t_fail is not None and _in(_T_SING - 0.25, t_fail, _T_SING + 0.25))
     mb2_tracks = (mb2.attrs["status"] == "ok" and m["mb2_peak_att_err_deg"] <= 0.1 and m["mb2_final_beta_deg"] > 90.0)
-    holds = mb1_fails_at_S0 and mb2_tracks
+    holds = mb1_fails and mb2_tracks
     expl = None
-    if not holds:
-        expl = ("MB1 did not stop at S0 within 0.25 s of 4.75 s" if not mb1_fails_at_S0 else
-                "MB2 did not track through β = 90° within 0.1°") + "; see Fig. 2 (b)-(c)."
+    if not mb2_tracks:
+        expl = "MB2 did not track through β = 90° within 0.1°; see Fig. 2."
+    elif not holds:
+        a = m["mb1"]
+        parts = [f"MB1 runs Eq. (15)/(19) as written and passes β = 90° ({mb1.attrs['status']}, β {m['mb1_final_beta_deg']:.1f}° "
+                 f"at the end): cond S0 reaches {a['S0_cond_peak']:.3g} at the samples, no value is non-finite, "
+                 f"its commands stay at {a.get('u_cmd_over_limit_peak_crossing', float('nan')):.2g} of the limits at the "
+                 f"crossing and its error peaks at {a['att_err_peak_after_deg']:.2g}° after it — in exact arithmetic "
+                 "S0 is singular only on a set the sampled attitude never hits exactly, so nothing fails computationally"]
+        v = m.get("mb1_stiff_20hz_me10")
+        if v:
+            parts.append(f"the failure the paper describes appears with stiff gains, 20 Hz and 10 % model error: the "
+                         f"command reaches {v.get('u_cmd_over_limit_peak_crossing', float('nan')):.3g}× its limit at the "
+                         f"crossing ({v.get('saturated_steps', 0)} clipped steps) and the error jumps from "
+                         f"{v['att_err_peak_approach_deg']:.2g}° to {v['att_err_peak_after_deg']:.2g}°, still finite")
+        expl = "; ".join(parts) + "."
     return m, holds, expl
 
 
@@ -312,18 +378,66 @@ def _pm2_growth(df, extras):
     mb1, _ = _fig2_runs(df)
     t, e = _arr(mb1, "t"), _arr(mb1, "sc_att_err")
     t_end = _failure_time(mb1) if mb1.attrs["status"] != "ok" else _T_SING
-    early, late = e[t <= 3.0], e[(t > t_end - 0.5) & (t <= t_end)]
+    early, late = e[t <= 3.0], e[(t > t_end - 0.5) & (t < t_end)]
     if not len(early) or not len(late):
-        raise NotInDataset("Fig. 2: the MB1 run has no samples before 3 s or in the 0.5 s before it stops")
+        raise NotInDataset("Fig. 2: the MB1 run has no samples before 3 s or in the 0.5 s before the crossing")
     growth = float(np.nanmax(late) / max(float(np.nanmax(early)), 1e-300))
     m = {"mb1_peak_t_le_3s_rad": float(np.nanmax(early)), "mb1_peak_last_0.5s_rad": float(np.nanmax(late)),
          "growth": growth, "cond_S0_at_3s": float(np.interp(3.0, t, _arr(mb1, "S0_cond")))}
+    after = e[(t > _T_SING) & (t <= 2 * _T_SING)]
+    if len(after):
+        m["growth_after_crossing"] = float(np.nanmax(after) / max(float(np.nanmax(early)), 1e-300))
+    for tag, v in _fig2_variants(df).items():
+        base = max(v["att_err_peak_t_le_3s_deg"], 1e-300)
+        m[f"{tag}_growth_approach"] = v["att_err_peak_approach_deg"] / base
+        m[f"{tag}_growth_after_crossing"] = v["att_err_peak_after_deg"] / base
     holds = growth >= 2.0
-    return m, holds, None if holds else (
-        f"MB1's attitude error changes by {growth:.2g}× as S0 becomes ill-conditioned: with exact measurements and "
-        "an exact model MB1's feedback linearization keeps its Euler-angle error dynamics (Eq. 25-26) linear "
-        "wherever S0 can be inverted, so nothing makes the error grow before the conditioning limit stops MB1; "
-        "the paper does not say what made its error grow (its plant may have been integrated in Euler angles).")
+    expl = None
+    if not holds:
+        worst = max((m[k] for k in m if k.endswith("_growth_approach")), default=growth)
+        expl = (f"MB1's attitude error changes by {growth:.2g}× on the approach (no stop imposed; at most "
+                f"{worst:.2g}× in the sample-rate / model-error / stiff-gain runs): the feedback linearization keeps "
+                "the Euler-angle error dynamics (Eq. 25-26) linear wherever S0 can be inverted, so the error does not "
+                "grow before β = 90°; where it grows is after the crossing (growth_after_crossing), most with a slow "
+                "sample rate, model error and stiff gains, whose commands saturate there.")
+    return m, holds, expl
+
+
+def _pm2_switch(df, extras):
+    run = select_run(df, {**_FIG2, **_FIG2_VARIANTS["mb1_switch_stiff_20hz_me10"]}, "Fig. 2 (Euler-set switching)")
+    m = {"switch": fig2_singularity_measures(run), "final_beta_deg": float(_arr(run, "beta")[-1] / DEG)}
+    plain = _fig2_variants(df).get("mb1_stiff_20hz_me10")
+    if plain:
+        m["without_switching"] = plain
+    sw = m["switch"]
+    holds = (sw["status"] == "ok" and sw["att_err_peak_after_deg"] <= 0.1 and sw["att_err_peak_approach_deg"] <= 0.1
+             and m["final_beta_deg"] > 90.0 and sw["nonfinite_samples"] == 0)
+    expl = None
+    if not holds:
+        expl = (f"MB1 with Euler-set switching ended {sw['status']} with a peak attitude error of "
+                f"{max(sw['att_err_peak_approach_deg'], sw['att_err_peak_after_deg']):.2g}° round the crossing.")
+    return m, holds, expl
+
+
+def _pm_measurement(df, extras):
+    keys = {"scenario.name": "pm_capture", "uncertainty.level": 0.1, "uncertainty.seed": 0,
+            "planner.decel_ratio": 0.2, "planner.grasp_misalignment_deg": 0.0}
+    m = {}
+    for tag in ("mb1", "mb1_estimated", "mb1_mixed"):
+        run = select_run(df, {**keys, "controller.name": tag}, "§III.1 measurement")
+        e = _arr(run, "ee_pos_err_arm1_ee")
+        m[f"{tag}_status"] = run.attrs["status"]
+        m[f"{tag}_peak_arm1_m"], m[f"{tag}_final_arm1_m"] = float(np.nanmax(e)), float(e[-1])
+        cap = run["phase"].to_numpy() == "capture"
+        m[f"{tag}_capture_peak_arm1_m"] = float(np.nanmax(e[cap])) if cap.any() else float("nan")
+    m["estimated_over_inertial_peak"] = m["mb1_estimated_peak_arm1_m"] / m["mb1_peak_arm1_m"]
+    m["mixed_final_over_estimated_final"] = m["mb1_mixed_final_arm1_m"] / m["mb1_estimated_final_arm1_m"]
+    holds = m["estimated_over_inertial_peak"] >= 10.0 and m["mixed_final_over_estimated_final"] <= 0.1
+    expl = None
+    if not holds:
+        expl = ("The estimated feedback did not drift by 10× the inertial run's error, or the mixed strategy did not "
+                "recover a tenth of it by the end.")
+    return m, holds, expl
 
 
 def _table1_ops(extras):
@@ -619,13 +733,30 @@ CLAIMS: tuple[Claim, ...] = (
           "while MB2 (Euler parameters) tracks (Fig. 2; pm_spatial_2arm, arms and antenna active).",
           "“if it passes through them, the control algorithm fails computationally” / MB2 “overcomes these "
           "non-physical singularities”",
-          "Rule: holds if MB1 ended failed or diverged with a message naming S0 within 0.25 s of the β = 90° "
-          "crossing at 4.75 s, and MB2 ended ok with its attitude error ≤ 0.1° and β past 90° at the end.", _pm2),
+          "Rule: holds if MB1 (nothing imposed: Eq. 15/19 solved as written; exact model, 100 Hz, the paper's run) "
+          "ended failed or diverged with a message naming S0 or a non-finite command within 0.25 s of the β = 90° crossing at "
+          "4.75 s, and MB2 ended ok with its attitude error ≤ 0.1° and β past 90° at the end. Commands, clipped "
+          "steps, errors and non-finite samples of the 20 Hz / 10 % / stiff-gain runs are reported beside it.", _pm2),
     Claim("pm_fig2_error_grows", "P&M", "As the attitude approaches the singularity MB1's orientation error grows "
           "(Fig. 2).", "“As the system gets closer to these representational singularities, the orientational error "
           "grows”",
-          "Rule: holds if MB1's peak attitude error in the 0.5 s before it stops is at least twice its peak in "
-          "t ≤ 3 s (cond S0 ≤ 12 there).", _pm2_growth),
+          "Rule: holds if MB1's peak attitude error in the 0.5 s before the β = 90° crossing (or before it stops) "
+          "is at least twice its peak in t ≤ 3 s (cond S0 ≤ 12 there); the paper's run (exact model, 100 Hz). The "
+          "growth after the crossing and in the 20 Hz / 10 % / stiff-gain runs is reported beside it.", _pm2_growth),
+    Claim("pm_fig2_euler_switching", "P&M", "Switching to a different set of Euler angles near the singularity "
+          "lets MB1 pass it (§III).",
+          "“To avoid this situation, a different set of Euler angles must be used at such points”",
+          "Rule: holds if MB1 with controller.params.euler_switching (stiff gains kp 100, kd 20, 20 Hz, 10 % model "
+          "error: the run in which plain MB1 saturates at the crossing) ends ok with β past 90° and its peak "
+          "attitude error ≤ 0.1° in the 0.5 s before and after the crossing (MB2's bound), nothing non-finite.",
+          _pm2_switch),
+    Claim("pm_measurement_strategies", "P&M", "Without inertial measurements the error can be estimated by "
+          "integrating the equations of motion in real time, but model errors then enter; a mixed strategy uses "
+          "inertial feedback in the terminal phase (§III.1).",
+          "“errors due to model uncertainties will be introduced. A mixed strategy can also be employed”",
+          "Rule: pm_capture, MB1, 10 % model error, seed 0: holds if the estimated run's peak arm-1 error is ≥ 10× "
+          "the inertial run's (the model error enters), and the mixed run (inertial from 10 s) ends with ≤ 1/10 of "
+          "the estimated run's final error (inertial feedback recovers in the terminal phase).", _pm_measurement),
     Claim("pm_table1_cost_growth", "P&M", "TJ needs far fewer operations per step than MB1, and the gap grows with "
           "the number of DOF N (Table I: TJ 3N², MB1 2N³ + 7N² multiplications).",
           "“implementation of TJ control significantly reduces the amount of required computations”",

@@ -85,6 +85,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     h = 0.0
     first_saturation = None  # (t, actuator) of the first clipped command: the one log line names it
     saturated_steps = 0
+    cmd_peak, sat_since = 0.0, 0  # peak |u_cmd| / limit and clipped steps since the previous sample row
     for k in range(n_steps + 1):
         t = k * control_dt
         q, v = x[:nq], x[nq:]
@@ -107,6 +108,8 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
         except FloatingPointError as exc:
             result.status, result.message = "diverged", f"t = {t:.3f} s: {exc}"
             break
+        cmd_peak = max(cmd_peak, float(np.max(np.abs(u_cmd) / limits)))
+        sat_since += int(clipped.any())
         if clipped.any():
             saturated_steps += 1
             if first_saturation is None:
@@ -119,6 +122,10 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             row.update({f"v_{n}": val for n, val in zip(plant.velocity_names, v)})
             row.update({f"u_{n}": val for n, val in zip(names, u)})
             row["n_saturated"] = int(clipped.sum())
+            # over the control steps since the previous row: the largest command relative to its limit
+            # (before clipping) and how many steps clipped any actuator (P&M Fig. 2 diagnostics)
+            row["u_cmd_peak_ratio"], row["saturated_steps"] = cmd_peak, sat_since
+            cmd_peak, sat_since = 0.0, 0
             row.update(scenario.sample(t, q, v, plant))
             result.append(row)
         if k == n_steps:
