@@ -107,24 +107,17 @@ def test_run_pipeline_rejects_unknown_controller(tmp_path):
     assert not any(tmp_path.iterdir())  # refused before Hydra wrote anything
 
 
-@pytest.mark.parametrize("controller", ["mb1", "mb2"])
-def test_euler_singularity_fig2(controller):
-    """P&M Fig. 2 on pm_spatial_2arm (arms and antenna in task space): MB1, integrating its own
-    Euler angles, meets S0's singularity as beta reaches 90 deg at 4.75 s and fails there naming
-    S0; MB2 (Euler parameters) keeps tracking through it."""
-    frame, info = run_maneuver(_cfg(["scenario=pm_3d_singularity", f"controller={controller}"]))
+def test_euler_singularity_fig2_mb2():
+    """P&M Fig. 2 on pm_spatial_2arm (arms and antenna in task space): MB2 (Euler parameters) keeps
+    tracking through beta = 90 deg. (MB1 with nothing imposed, and switching Euler-angle sets:
+    tests/test_mb1_singularity.py.)"""
+    frame, info = run_maneuver(_cfg(["scenario=pm_3d_singularity", "controller=mb2"]))
     before = frame[frame.t <= 4.5]
-    assert before.sc_att_err.max() < np.radians(0.01)  # both track before the singularity
+    assert before.sc_att_err.max() < np.radians(0.01)
     assert before.ee_pos_err_arm1_ee.max() < 1e-3 and before.pointing_err_antenna.max() < 1e-3
-    if controller == "mb1":
-        assert info["status"] == "failed" and "S0" in info["message"], info
-        t_fail = float(info["message"].split("t = ")[1].split(" s")[0])
-        assert 4.5 < t_fail <= 4.75
-        assert np.degrees(frame.beta.max()) > 89.0  # the continued beta really approached 90 deg
-    else:
-        assert info["status"] == "ok"
-        assert frame.sc_att_err.max() < np.radians(0.01)
-        assert frame.beta.max() > np.radians(104.9)  # it went through beta = 90 deg to 105 deg
+    assert info["status"] == "ok"
+    assert frame.sc_att_err.max() < np.radians(0.01)
+    assert frame.beta.max() > np.radians(104.9)  # it went through beta = 90 deg to 105 deg
 
 
 def test_target_change_triggers_replan_and_capture_still_meets_target():

@@ -33,7 +33,8 @@ RUNS = [
     ("scenario=pm_capture/controller=tj/uncertainty.level=0.1",
      ["scenario=pm_capture", "controller=tj", "uncertainty.level=0.1", "sim.t_final=15"]),
     ("misc/run_a", ["scenario=pm_capture", "controller=mb1", "uncertainty.level=0", "sim.t_final=15"]),
-    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=9.5"]),
+    # MB1 passes the singularity (nothing imposed): stopped at 5 s, past it, it is recorded missed
+    ("scenario=pm_3d_singularity/controller=mb1", ["scenario=pm_3d_singularity", "controller=mb1", "sim.t_final=5"]),
     ("scenario=pm_3d_singularity/controller=mb2", ["scenario=pm_3d_singularity", "controller=mb2", "sim.t_final=9.5"]),
     ("scenario=uy_capture", ["scenario=uy_capture", "sim.t_final=10"]),
     # beyond the arm's reach: the run pipeline records it as failed (as in a sweep)
@@ -179,11 +180,11 @@ def test_fig4b_snapshots_and_animation(df, tmp_path):
 def test_fig2_attitude_error_through_the_singularity(df):
     fig = report.fig_pm2_singularity(df)
     assert "P&M Fig. 2" in fig._suptitle.get_text()
-    a, b, c = fig.axes
+    a, b, c, d = fig.axes
     _assert_units(fig)
     assert a.get_ylabel() == "attitude error (deg)"
-    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1 (failed)", "MB2"]
-    for ctrl, label in (("mb1", "MB1 (failed)"), ("mb2", "MB2")):
+    assert [ln.get_label() for ln in _data_lines(a)] == ["MB1 (missed)", "MB2"]
+    for ctrl, label in (("mb1", "MB1 (missed)"), ("mb2", "MB2")):
         t, deg = _line(a, label)
         run = _run(df, scenario__name="pm_3d_singularity", controller__name=ctrl)
         np.testing.assert_allclose(deg, np.maximum(np.degrees(run["sc_att_err"].to_numpy()), 1e-9))
@@ -192,7 +193,10 @@ def test_fig2_attitude_error_through_the_singularity(df):
         t, cond = _line(c, label)
         np.testing.assert_allclose(cond, run["S0_cond"].to_numpy())
     assert _line(a, "MB2")[0][-1] == pytest.approx(9.5)
-    assert _line(a, "MB1 (failed)")[0][-1] < 4.75   # MB1 stopped at the singularity
+    assert _line(a, "MB1 (missed)")[0][-1] == pytest.approx(5.0)   # MB1 ran past the singularity to its t_final
+    t, ratio = _line(d, "MB1 (missed)")   # (d): MB1's peak command over its limit, before clipping
+    np.testing.assert_allclose(ratio, np.maximum(_run(df, scenario__name="pm_3d_singularity",
+                                                      controller__name="mb1")["u_cmd_peak_ratio"].to_numpy(), 1e-6))
     t, beta = _line(b, "β desired")
     assert beta[t < 4.7].max() < 90.0 < beta[t > 4.8].min()   # the slew crosses beta = 90 deg at 4.75 s
 
@@ -296,8 +300,9 @@ def test_claims_are_measured_from_the_data(df, extras):
     again = {c["id"]: c for c in claims(doctored, extras)}["pm_fig7_thrusters_same"]
     assert again["measured"]["peak_ratio"] != pytest.approx(th["measured"]["peak_ratio"])
     assert again["holds"] is False
-    # P&M Fig. 2 and U&Y B reproduced by running the model
-    assert cl["pm_fig2_singularity"]["holds"] is True
+    # P&M Fig. 2 judged by running the model with nothing imposed: MB1 passes the singularity (it does
+    # not fail computationally), so the claim does not hold, and says so; U&Y B reproduced
+    assert cl["pm_fig2_singularity"]["holds"] is False and "passes β = 90°" in cl["pm_fig2_singularity"]["explanation"]
     assert cl["uy_b_line_tracking"]["measured"]["max_line_error_m"] <= 1e-6
     # runs not in this dataset: no verdict, and the note says what is missing
     for cid in ("pm_fig5_symmetric_grasp", "uy_a1_momentum_conserved", "uy_jstar_fixed_base_limit"):
@@ -341,7 +346,7 @@ def test_runs_and_provenance_listed(rendered, ids):
     status = {r["run"]: r["status"] for r in res.runs}
     assert status[ids["scenario=uy_capture/scenario.target_offset=[20.0,0.0,0.0]"]] == "failed"
     assert status["0123456789ab"] == "incomplete"
-    assert status[ids["scenario=pm_3d_singularity/controller=mb1"]] == "failed"   # MB1 meets S0's singularity
+    assert status[ids["scenario=pm_3d_singularity/controller=mb1"]] == "missed"   # stopped at 5 s, before t_f
     assert sum(s == "ok" for s in status.values()) == 5
     for text in (html, md):
         assert "beyond the arm&#x27;s reach" in text or "beyond the arm's reach" in text   # the failure's message
@@ -368,7 +373,7 @@ def test_cli_partial_dataset_and_missing_dir(dataset, tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     cl = {c["id"]: c for c in json.loads((out / "claims.json").read_text())}
-    assert cl["pm_fig2_singularity"]["holds"] is True
+    assert cl["pm_fig2_singularity"]["holds"] is False   # MB1 passes the singularity (nothing imposed)
     assert cl["pm_fig7_ee_error_ratio"]["holds"] is None
     html = (out / "index.html").read_text()
     assert "id='pm_fig2'" in html and "pm_fig7" in html and "not in this dataset" in html

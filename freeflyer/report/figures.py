@@ -91,28 +91,46 @@ def _col(run, name):
 
 
 # ----------------------------------------------------------------------------- P&M
+_FIG2_LABELS = {"mb1_20hz": "MB1 20 Hz", "mb1_20hz_me10": "MB1 20 Hz, 10 %",
+                "mb1_stiff_20hz_me10": "MB1 stiff, 20 Hz, 10 %", "mb1_switch_stiff_20hz_me10": "MB1 switching sets, stiff, 20 Hz, 10 %"}
+
+
 def fig_pm2_singularity(df, extras=None) -> Figure:
-    """P&M Fig. 2 on pm_spatial_2arm: (a) attitude error of MB1 and MB2, (b) actual pitch beta of
-    both (continued Euler angles) and the desired beta, (c) the condition number of S0(delta)."""
-    runs = {c: select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "P&M Fig. 2")
-            for c in ("mb1", "mb2")}
-    fig, (ax, axb, axc) = new_figure("pm_fig2", "P&M Fig. 2 — through the Euler-angle singularity (β = 90° at 4.75 s), "
-                                     "pm_spatial_2arm", 3, 1, size=(7.0, 7.0), sharex=True)
-    styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--")}
+    """P&M Fig. 2 on pm_spatial_2arm: (a) attitude error of MB1 and MB2, and of the MB1 runs at 20 Hz,
+    10 % model error, stiff gains and switching Euler-angle sets when present, (b) actual pitch beta
+    (continued Euler angles) and the desired beta, (c) the condition number of S0(delta), (d) MB1's
+    largest command over its limit (before clipping) per output interval."""
+    from .claims import _FIG2, _FIG2_VARIANTS, _fig2_runs
+
+    mb1, mb2 = _fig2_runs(df)
+    runs = {"mb1": mb1, "mb2": mb2}
+    for tag, keys in _FIG2_VARIANTS.items():
+        try:
+            runs[tag] = select_run(df, {**_FIG2, **keys})
+        except NotInDataset:
+            continue
+    fig, (ax, axb, axc, axd) = new_figure("pm_fig2", "P&M Fig. 2 — through the Euler-angle singularity (β = 90° at 4.75 s), "
+                                          "pm_spatial_2arm", 4, 1, size=(7.0, 9.0), sharex=True)
+    styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--"),
+              "mb1_20hz": dict(color="C2", lw=1.0), "mb1_20hz_me10": dict(color="C4", lw=1.0),
+              "mb1_stiff_20hz_me10": dict(color="C3", lw=1.0), "mb1_switch_stiff_20hz_me10": dict(color="C5", lw=1.0, ls="-.")}
+    label = {"mb1": CTRL_LABEL["mb1"], "mb2": CTRL_LABEL["mb2"], **_FIG2_LABELS}
     for c, run in runs.items():
-        ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, CTRL_LABEL[c]),
-                    **styles[c])
-        axb.plot(_t(run), _col(run, "beta") * DEG, label=f"{_tag(run, CTRL_LABEL[c])}: β actual", **styles[c])
-        axc.semilogy(_t(run), _col(run, "S0_cond"), label=_tag(run, CTRL_LABEL[c]), **styles[c])
+        ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, label[c]), **styles[c])
+        if c in ("mb1", "mb2"):
+            axb.plot(_t(run), _col(run, "beta") * DEG, label=f"{_tag(run, label[c])}: β actual", **styles[c])
+            axc.semilogy(_t(run), _col(run, "S0_cond"), label=_tag(run, label[c]), **styles[c])
+        if c != "mb2" and "u_cmd_peak_ratio" in run.columns:
+            axd.semilogy(_t(run), np.maximum(_col(run, "u_cmd_peak_ratio"), 1e-6), label=_tag(run, label[c]), **styles[c])
         if run.attrs.get("status", "ok") != "ok":  # where the run stopped
             t_end = float(_t(run)[-1])
             for a in (ax, axb, axc):
                 a.axvline(t_end, color=styles[c]["color"], ls="-.", lw=0.8, label="_stop")
-    for a in (ax, axb, axc):
+    for a in (ax, axb, axc, axd):
         a.axvline(4.75, color="0.5", ls=":", lw=1.0, label="_singularity")
     ax.set_ylabel("attitude error (deg)")
     ax.set_title("(a) spacecraft attitude error angle (log scale)", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     run = runs["mb2"]
     axb.plot(_t(run), _col(run, "beta_des") * DEG, color="k", lw=0.8, ls=":", label="β desired")
     axb.axhline(90.0, color="r", ls="--", lw=0.8, label="_beta 90")
@@ -120,9 +138,14 @@ def fig_pm2_singularity(df, extras=None) -> Figure:
     axb.set_title("(b) pitch angle, actual and desired (T0 = Rz(γ) Ry(β) Rx(α))", fontsize=9)
     axb.legend(fontsize=8)
     axc.set_ylabel("cond S0(δ) (-)")
-    axc.set_xlabel("t (s)")
-    axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude", fontsize=9)
+    axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude (nothing imposed)", fontsize=9)
     axc.legend(fontsize=8)
+    axd.axhline(1.0, color="r", ls="--", lw=0.8, label="_limit")
+    axd.set_ylabel("peak |u_cmd| / limit (-)")
+    axd.set_xlabel("t (s)")
+    axd.set_title("(d) MB1's largest actuator command over its limit, before clipping", fontsize=9)
+    if axd.lines[:-1]:
+        axd.legend(fontsize=7)
     return fig
 
 
@@ -571,10 +594,12 @@ class FigureSpec:
 FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("pm_fig2", "P&M", "P&M Fig. 2 on pm_spatial_2arm (both arms in task space, antenna held inertially) — "
                "(a) spacecraft attitude error, (b) actual β of MB1 and MB2 (continued Euler angles) and the desired β, "
-               "(c) cond S0(δ): MB1, integrating its own Euler angles, stops at 4.74 s where cond S0 passes its limit "
-               "10³ (β = 89.9°); MB2 (Euler parameters) tracks through β = 90° to 105°. MB1's error does not grow "
-               "before it stops (see the claims). Scenario pm_3d_singularity.", fig_pm2_singularity,
-               shows=("pm_fig2_singularity", "pm_fig2_error_grows")),
+               "(c) cond S0(δ), (d) MB1's largest command over its limit. Nothing imposed: MB1 solves Eq. (15)/(19) "
+               "however ill-conditioned S0 is and passes β = 90° in exact arithmetic; its error grows after the "
+               "crossing, and its commands pass the actuator limits there, with a 20 Hz sample rate, 10 % model error "
+               "and stiff gains; switching Euler-angle sets (the paper's remedy) tracks through under the same "
+               "conditions, as MB2 does. Scenario pm_3d_singularity.", fig_pm2_singularity,
+               shows=("pm_fig2_singularity", "pm_fig2_error_grows", "pm_fig2_euler_switching")),
     FigureSpec("pm_fig4a", "P&M", "P&M Fig. 4(a) — joint angles of the MB1 capture run (10 % model error): "
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
