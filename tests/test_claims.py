@@ -139,7 +139,8 @@ def _baseline():
             ops.append({"N": N, "family": fam, "arms": 0, "table_tj_mul": 3 * N ** 2, "table_tj_add": 3 * N ** 2 - 2 * N,
                         "table_mb1_mul": 2 * N ** 3 + 7 * N ** 2, "table_mb1_add": 2 * N ** 3 + 5 * N ** 2 - 4 * N,
                         "law_tj_mul": 2 * N ** 2 + 2 * N, "law_tj_add": 2 * N ** 2, "law_mb1_mul": 2 * N ** 3 + 5 * N ** 2,
-                        "law_mb1_add": 2 * N ** 3, "step_tj_mul": 3 * N ** 2 + 20 * N, "step_tj_add": 3 * N ** 2,
+                        "law_mb1_add": 2 * N ** 3 + 4 * N ** 2, "law_mb1_eq23_mul": 2 * N ** 3,
+                        "law_mb1_eq23_add": 2 * N ** 3, "step_tj_mul": 3 * N ** 2 + 20 * N, "step_tj_add": 3 * N ** 2,
                         "step_tj_other": 0, "step_mb1_mul": 4 * N ** 3, "step_mb1_add": 4 * N ** 3,
                         "step_mb1_other": 0})
     extras = {"table1": {"rows": [{"N": 5, "tj_us": 1.0, "mb1_us": 2.0}], "operations": ops},
@@ -327,10 +328,17 @@ CONDITIONS = {
                                                 run="pm/mb1_estimated/0"),   # 5x the inertial peak
         "mixed final <= 1/10 estimated final": _at_sample("ee_pos_err_arm1_ee", 1e-4, -1, run="pm/mb1_mixed/0")},
     "pm_table1_cost_growth": {
-        "TJ law exponent within 0.2": _ops_planar("law_tj_mul", lambda r: r["N"] ** 3),
-        "MB1 law exponent within 0.2": _ops_planar("law_mb1_mul", lambda r: 20 * r["N"] ** 2),
-        "step MB1 / TJ > 1": _ops_planar("step_mb1_mul", lambda r: r["step_tj_mul"] * r["N"] / 20.0),
-        "step MB1 / TJ grows with N": _ops_planar("step_mb1_mul", lambda r: 2 * r["step_tj_mul"])},
+        "TJ law multiplications exponent within 0.2": _ops_planar("law_tj_mul", lambda r: r["N"] ** 3),
+        "MB1 law multiplications exponent within 0.2": _ops_planar("law_mb1_mul", lambda r: 20 * r["N"] ** 2),
+        "TJ law additions exponent within 0.2": _ops_planar("law_tj_add", lambda r: r["N"] ** 3),
+        "MB1 law additions exponent within 0.2": _ops_planar("law_mb1_add", lambda r: 20 * r["N"] ** 2),
+        # Table I's exponent kept (N^2.7), but below TJ's law at every N
+        "MB1 law costlier than TJ's": _ops_planar("law_mb1_mul", lambda r: 0.3 * r["N"] ** 2.7)},
+    "pm_table1_tj_cheaper": {
+        "step multiplications MB1 / TJ >= 2": _ops_planar("step_mb1_mul", lambda r: r["step_tj_mul"] * (1 + r["N"] / 20)),
+        "step additions MB1 / TJ >= 2": _ops_planar("step_mb1_add", lambda r: r["step_tj_add"] * (1 + r["N"] / 20)),
+        "step multiplications ratio grows with N": _ops_planar("step_mb1_mul", lambda r: 3 * r["step_tj_mul"]),
+        "step additions ratio grows with N": _ops_planar("step_mb1_add", lambda r: 3 * r["step_tj_add"])},
     "pm_mc_model_error": {
         "increases with every level": _scale("ee_pos_err_arm1_ee", 50.0, uncertainty__level=0.1, **_PM_MB1),
         "at least 2x exact at the largest level": _all(_scale("ee_pos_err_arm1_ee", 8.0, run="pm/mb1/l0"),

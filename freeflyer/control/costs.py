@@ -4,9 +4,11 @@ multiplications).
 Counted, not timed: the operations of one control step are read off a CasADi SX expression
 graph (common subexpressions merged), two ways:
 
-* :func:`law_operation_counts` -- Table I's own accounting: the model quantities (H, C, the
+* :func:`law_operation_counts_robot` -- Table I's own accounting: the model quantities (H, C, the
   output Jacobian, its inverse and J_dot q_dot) are given ("available symbolically", §III.2),
-  only the control law is counted: MB1 Eq. (23)-(24), (26); TJ Eq. (28).
+  only the control law is counted: MB1 Eq. (23)-(24), (26) as the controller evaluates it and as
+  Eq. (23) writes it; TJ Eq. (28) -- on a robot's own sparsity (what is judged, ``pm_table1_*``).
+  :func:`law_operation_counts` is the same on dense N x N symbols (Table I's formulas recounted).
 * :func:`step_operation_counts` -- the whole step on a given robot from its generated model
   graph (:func:`freeflyer.model.dynamics.derive_functions`): output rows, J_q_hat, H, C, the
   solve with J_q_hat, and for a spatial robot S0 (Eq. 15, 19).
@@ -31,7 +33,8 @@ from freeflyer.model.robot import load_robot
 from freeflyer.model.rotations import euler_to_quat
 
 __all__ = ["planar_robot_with_arms", "planar_robot_mapping", "spatial_robot_mapping", "controller_cost_table",
-           "table1_operations", "count_operations", "law_operation_counts", "step_operation_counts",
+           "table1_operations", "count_operations", "law_operation_counts", "law_operation_counts_robot",
+           "step_operation_counts",
            "operation_count_table", "fit_exponent"]
 
 
@@ -80,6 +83,59 @@ def law_operation_counts(N: int) -> dict[str, dict[str, int]]:
     Q_tj = J.T @ (kp * e + kd * e_dot)
     ins = [J, Jinv, H, C, jdqd, qdot, e, yd_des, ydd_des, kp, kd]
     return {"mb1": count_operations(_fn("mb1_law", ins, [Q_mb1])),
+            "tj": count_operations(_fn("tj_law", ins, [Q_tj]))}
+
+
+def _law_graphs(J, Jinv, H, C, jdqd, qdot, e, yd_des, ydd_des, kp, kd):
+    """MB1 and TJ laws on given model quantities: MB1 as the controller evaluates it (Eq. 24 with
+    Eq. 23 substituted, ``Q_delta = H J^-1 (u - J_dot q_dot) + C``, :class:`MB1Controller`), MB1 as
+    Table I counts it (Eq. 23 literally: ``H_hat = J^-T H J^-1`` formed, then Eq. 24), and TJ (Eq. 28)."""
+    e_dot = yd_des - J @ qdot
+    u = kp * e + kd * e_dot + ydd_des
+    Q_mb1 = H @ (Jinv @ (u - jdqd)) + C
+    H_hat = Jinv.T @ H @ Jinv
+    Q_eq23 = J.T @ (H_hat @ u + Jinv.T @ C - H_hat @ jdqd)
+    Q_tj = J.T @ (kp * e + kd * e_dot)
+    return Q_mb1, Q_eq23, Q_tj
+
+
+def law_operation_counts_robot(desc, seed: int = 0) -> dict[str, dict[str, int]]:
+    """Operations of the generated MB1 and TJ control-law graphs on robot ``desc``, the model
+    quantities given (Table I: "the inverse of the Jacobian matrix and its time derivative ... are
+    available symbolically") *with the robot's structure*: J_q_hat and H_delta as symbols of the
+    sparsity their generated expressions have (:func:`freeflyer.model.dynamics.derive_functions`),
+    J_q_hat^-1 of the sparsity of the inverse at a random state (entries below 1e-12 of the largest
+    taken as structural zeros), C, J_dot q_dot and the references dense. CasADi skips structural
+    zeros, so the counts are those of this robot, not of dense N x N products.
+
+    Returns
+    -------
+    {"mb1": ..., "mb1_eq23": ..., "tj": ...} each {"mul", "add", "other"}; N is the number of outputs
+    (every output a task row, as :func:`step_operation_counts`)
+    """
+    from freeflyer.model.dynamics import derive_functions, mass_parameters
+
+    f = derive_functions(desc)
+    N = (3 if desc.planar else 6) + desc.n_joints
+    p = ca.DM(mass_parameters(desc))
+    qd = ca.SX.sym("q_delta", N)
+    rows = list(range(N))
+    J_expr = f["task_jacobian_euler"](qd, p)[rows, :]
+    H_expr = f["mass_matrix_euler"](qd, p)
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-0.5, 0.5, N)
+    J_num = np.array(ca.Function("J", [qd], [J_expr])(x))
+    Jinv = np.linalg.inv(J_num)
+    inv_pattern = ca.Sparsity.dense(N, N)
+    nz = np.abs(Jinv) > 1e-12 * np.abs(Jinv).max()
+    inv_pattern = ca.Sparsity.triplet(N, N, *[list(map(int, a)) for a in np.nonzero(nz.T)[::-1]])
+    sym = ca.SX.sym
+    J, Ji, H = sym("J", J_expr.sparsity()), sym("Jinv", inv_pattern), sym("H", H_expr.sparsity())
+    vecs = [sym(n, N) for n in ("C", "Jdot_qdot", "qdot", "e", "yd_des", "ydd_des", "kp", "kd")]
+    Q_mb1, Q_eq23, Q_tj = _law_graphs(J, Ji, H, *vecs)
+    ins = [J, Ji, H, *vecs]
+    return {"mb1": count_operations(_fn("mb1_law", ins, [Q_mb1])),
+            "mb1_eq23": count_operations(_fn("mb1_eq23_law", ins, [Q_eq23])),
             "tj": count_operations(_fn("tj_law", ins, [Q_tj]))}
 
 
@@ -174,18 +230,20 @@ def fit_exponent(N, counts) -> float:
 
 
 def operation_count_table(planar_arms=(1, 2, 3, 4, 5), spatial_arms=(1, 2, 3)) -> list[dict]:
-    """One row per robot size: N, family, Table I's counts, the law counts and the whole-step counts."""
+    """One row per robot size: N, family, Table I's counts, the counts of the generated law graphs on that
+    robot's structure (:func:`law_operation_counts_robot`: ``law_tj_*``, ``law_mb1_*`` as the controller
+    evaluates it, ``law_mb1_eq23_*`` with H_hat formed as Eq. 23 writes it) and the whole-step counts."""
     rows = []
     for family, arms, mapping in (("planar", planar_arms, planar_robot_mapping),
                                   ("spatial", spatial_arms, spatial_robot_mapping)):
         for n in arms:
             desc = parse_robot(mapping(n), source="table1")
             N = (3 if desc.planar else 6) + desc.n_joints
-            law, step, table = law_operation_counts(N), step_operation_counts(desc), table1_operations(N)
+            law, step, table = law_operation_counts_robot(desc), step_operation_counts(desc), table1_operations(N)
             rows.append({"N": N, "family": family, "arms": n,
                          "table_tj_mul": table["tj"], "table_tj_add": table["tj_add"],
                          "table_mb1_mul": table["mb1"], "table_mb1_add": table["mb1_add"],
-                         **{f"law_{c}_{k}": law[c][k] for c in ("tj", "mb1") for k in ("mul", "add")},
+                         **{f"law_{c}_{k}": law[c][k] for c in ("tj", "mb1", "mb1_eq23") for k in ("mul", "add")},
                          **{f"step_{c}_{k}": step[c][k] for c in ("tj", "mb1") for k in ("mul", "add", "other")}})
     return rows
 

@@ -312,8 +312,9 @@ def fig2_singularity_measures(run) -> dict:
     num = run.select_dtypes("number")
     m = {"status": run.attrs["status"], "message": run.attrs.get("message", ""), "t_end_s": float(t[-1])}
 
-    def peak(x, mask):
-        return float(np.nanmax(x[mask])) if mask.any() else float("nan")
+    def peak(x, mask):   # None where the run has no such samples (NaN would not compare equal to itself)
+        x = x[mask]
+        return float(np.nanmax(x)) if x.size and not np.all(np.isnan(x)) else None
 
     m["att_err_peak_t_le_3s_deg"] = peak(e, t <= 3.0)
     m["att_err_peak_approach_deg"] = peak(e, (t > _T_SING - 0.5) & (t < _T_SING))
@@ -327,6 +328,10 @@ def fig2_singularity_measures(run) -> dict:
     vals = num.loc[:, num.notna().any()].to_numpy(float)   # the dataset's other runs' columns are NaN here
     m["nonfinite_samples"] = int((~np.isfinite(vals)).any(axis=1).sum())
     return m
+
+
+def _g(x) -> str:
+    return "n/a" if x is None else f"{x:.3g}"
 
 
 def _fig2_variants(df) -> dict:
@@ -361,15 +366,15 @@ def _pm2(df, extras):
         a = m["mb1"]
         parts = [f"MB1 runs Eq. (15)/(19) as written and passes β = 90° ({mb1.attrs['status']}, β {m['mb1_final_beta_deg']:.1f}° "
                  f"at the end): cond S0 reaches {a['S0_cond_peak']:.3g} at the samples, no value is non-finite, "
-                 f"its commands stay at {a.get('u_cmd_over_limit_peak_crossing', float('nan')):.2g} of the limits at the "
-                 f"crossing and its error peaks at {a['att_err_peak_after_deg']:.2g}° after it — in exact arithmetic "
+                 f"its commands stay at {_g(a.get('u_cmd_over_limit_peak_crossing'))} of the limits at the "
+                 f"crossing and its error peaks at {_g(a['att_err_peak_after_deg'])}° after it — in exact arithmetic "
                  "S0 is singular only on a set the sampled attitude never hits exactly, so nothing fails computationally"]
         v = m.get("mb1_stiff_20hz_me10")
         if v:
             parts.append(f"the failure the paper describes appears with stiff gains, 20 Hz and 10 % model error: the "
-                         f"command reaches {v.get('u_cmd_over_limit_peak_crossing', float('nan')):.3g}× its limit at the "
+                         f"command reaches {_g(v.get('u_cmd_over_limit_peak_crossing'))}× its limit at the "
                          f"crossing ({v.get('saturated_steps', 0)} clipped steps) and the error jumps from "
-                         f"{v['att_err_peak_approach_deg']:.2g}° to {v['att_err_peak_after_deg']:.2g}°, still finite")
+                         f"{_g(v['att_err_peak_approach_deg'])}° to {_g(v['att_err_peak_after_deg'])}°, still finite")
         expl = "; ".join(parts) + "."
     return m, holds, expl
 
@@ -388,9 +393,12 @@ def _pm2_growth(df, extras):
     if len(after):
         m["growth_after_crossing"] = float(np.nanmax(after) / max(float(np.nanmax(early)), 1e-300))
     for tag, v in _fig2_variants(df).items():
+        if v["att_err_peak_t_le_3s_deg"] is None:
+            continue
         base = max(v["att_err_peak_t_le_3s_deg"], 1e-300)
-        m[f"{tag}_growth_approach"] = v["att_err_peak_approach_deg"] / base
-        m[f"{tag}_growth_after_crossing"] = v["att_err_peak_after_deg"] / base
+        for k, key in (("approach", "att_err_peak_approach_deg"), ("after_crossing", "att_err_peak_after_deg")):
+            if v[key] is not None:
+                m[f"{tag}_growth_{k}"] = v[key] / base
     holds = growth >= 2.0
     expl = None
     if not holds:
@@ -410,12 +418,14 @@ def _pm2_switch(df, extras):
     if plain:
         m["without_switching"] = plain
     sw = m["switch"]
-    holds = (sw["status"] == "ok" and sw["att_err_peak_after_deg"] <= 0.1 and sw["att_err_peak_approach_deg"] <= 0.1
+    peaks = [sw["att_err_peak_approach_deg"], sw["att_err_peak_after_deg"]]
+    holds = (sw["status"] == "ok" and all(x is not None and x <= 0.1 for x in peaks)
              and m["final_beta_deg"] > 90.0 and sw["nonfinite_samples"] == 0)
     expl = None
     if not holds:
-        expl = (f"MB1 with Euler-set switching ended {sw['status']} with a peak attitude error of "
-                f"{max(sw['att_err_peak_approach_deg'], sw['att_err_peak_after_deg']):.2g}° round the crossing.")
+        expl = (f"MB1 with Euler-set switching ended {sw['status']} with peak attitude errors of "
+                f"{_g(peaks[0])}° / {_g(peaks[1])}° before / after the crossing, {sw['nonfinite_samples']} "
+                "non-finite samples.")
     return m, holds, expl
 
 
@@ -454,34 +464,67 @@ def _fit(N, y):
 
 def _pm_table1(df, extras):
     rows = _table1_ops(extras)
+    m, holds, off = {}, True, []
+    for fam in sorted({r["family"] for r in rows}):
+        R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
+        N = [r["N"] for r in R]
+        if len(N) < 2:
+            continue
+        m[f"{fam}_N"] = N
+        for k in ("mul", "add"):
+            for c in ("tj", "mb1"):
+                law = _fit(N, [r[f"law_{c}_{k}"] for r in R])
+                table = _fit(N, [r[f"table_{c}_{k}"] for r in R])
+                m[f"{fam}_law_exponent_{c}_{k}"], m[f"{fam}_table_exponent_{c}_{k}"] = law, table
+                m[f"{fam}_law_{c}_{k}_over_table"] = [r[f"law_{c}_{k}"] / r[f"table_{c}_{k}"] for r in R]
+                if abs(law - table) > 0.2:
+                    holds = False
+                    off.append(f"{fam} {c.upper()} {'multiplications' if k == 'mul' else 'additions'} N^{law:.2f} "
+                               f"(Table I N^{table:.2f})")
+            holds &= all(r[f"law_mb1_{k}"] > r[f"law_tj_{k}"] for r in R)
+            if "law_mb1_eq23_mul" in R[0]:
+                m[f"{fam}_law_exponent_mb1_eq23_{k}"] = _fit(N, [r[f"law_mb1_eq23_{k}"] for r in R])
+        m[f"{fam}_step_exponent_tj"] = _fit(N, [r["step_tj_mul"] for r in R])
+        m[f"{fam}_step_exponent_mb1"] = _fit(N, [r["step_mb1_mul"] for r in R])
+        m[f"{fam}_step_mb1_over_tj"] = [r["step_mb1_mul"] / r["step_tj_mul"] for r in R]
+        m[f"{fam}_step_mb1_over_tj_add"] = [r["step_mb1_add"] / r["step_tj_add"] for r in R]
+    if not m:
+        raise NotInDataset("table1.json: fewer than two sizes per family")
+    expl = None
+    if not holds:
+        fam = sorted(k[:-2] for k in m if k.endswith("_N"))[0]
+        expl = ("The generated control-law graphs do not grow as Table I's formulas: " + "; ".join(off or
+                ["MB1's law is not costlier than TJ's at every N"]) + ". Table I's N³ is the two N×N products of "
+                "H_hat = J^-T H J^-1 (Eq. 23); MB1 as evaluated applies J^-1 and H to vectors (Eq. 24 with Eq. 23 "
+                "substituted, N²), and even Eq. 23 formed literally grows as N^"
+                f"{m.get(f'{fam}_law_exponent_mb1_eq23_mul', float('nan')):.2f} on this robot's sparse J^-1 "
+                f"({fam}). The whole step (model included) costs MB1 "
+                f"{min(m[f'{fam}_step_mb1_over_tj']):.2g}–{max(m[f'{fam}_step_mb1_over_tj']):.2g}× TJ's "
+                f"multiplications, exponent {m[f'{fam}_step_exponent_mb1']:.2f} against Table I's "
+                f"{m[f'{fam}_table_exponent_mb1_mul']:.2f} (pm_table1_tj_cheaper).")
+    return m, bool(holds), expl
+
+
+def _pm_table1_step(df, extras):
+    rows = _table1_ops(extras)
     m, holds = {}, True
     for fam in sorted({r["family"] for r in rows}):
         R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
         N = [r["N"] for r in R]
         if len(N) < 2:
             continue
-        law = {c: _fit(N, [r[f"law_{c}_mul"] for r in R]) for c in ("tj", "mb1")}
-        table = {c: _fit(N, [r[f"table_{c}_mul"] for r in R]) for c in ("tj", "mb1")}
-        step_ratio = [r["step_mb1_mul"] / r["step_tj_mul"] for r in R]
         m[f"{fam}_N"] = N
-        m[f"{fam}_law_exponent_tj"], m[f"{fam}_law_exponent_mb1"] = law["tj"], law["mb1"]
-        m[f"{fam}_table_exponent_tj"], m[f"{fam}_table_exponent_mb1"] = table["tj"], table["mb1"]
-        m[f"{fam}_law_mb1_mults_over_table"] = [r["law_mb1_mul"] / r["table_mb1_mul"] for r in R]
-        m[f"{fam}_law_tj_mults_over_table"] = [r["law_tj_mul"] / r["table_tj_mul"] for r in R]
-        m[f"{fam}_step_exponent_tj"] = _fit(N, [r["step_tj_mul"] for r in R])
-        m[f"{fam}_step_exponent_mb1"] = _fit(N, [r["step_mb1_mul"] for r in R])
-        m[f"{fam}_step_mb1_over_tj"] = step_ratio
-        holds &= all(abs(law[c] - table[c]) <= 0.2 for c in ("tj", "mb1"))
-        holds &= all(x > 1 for x in step_ratio) and bool(np.all(np.diff(step_ratio) > 0))
+        for k in ("mul", "add"):
+            ratio = [r[f"step_mb1_{k}"] / r[f"step_tj_{k}"] for r in R]
+            m[f"{fam}_step_mb1_over_tj_{k}"] = ratio
+            m[f"{fam}_step_exponent_tj_{k}"] = _fit(N, [r[f"step_tj_{k}"] for r in R])
+            m[f"{fam}_step_exponent_mb1_{k}"] = _fit(N, [r[f"step_mb1_{k}"] for r in R])
+            holds &= min(ratio) >= 2.0 and bool(np.all(np.diff(ratio) > 0))
+        m[f"{fam}_table_exponent_mb1_mul"] = _fit(N, [r["table_mb1_mul"] for r in R])
     if not m:
         raise NotInDataset("table1.json: fewer than two sizes per family")
-    expl = ("The counted operations do not grow as Table I's formulas do (exponents above), or the whole step "
-            "does not cost MB1 increasingly more than TJ.")
-    if holds:
-        expl = ("TJ's law counts 2N² + 2N multiplications (J q̇ and J^T(...)), a third fewer than Table I's 3N²; "
-                "MB1's 2N³ + 5N² + ... is within a few % of 2N³ + 7N². The whole step adds the model (H, C, the "
-                "Jacobian), which the paper assumes given.")
-    return m, bool(holds), expl
+    return m, bool(holds), None if holds else (
+        "One whole MB1 step is not at least twice a TJ step at every N, or the gap does not grow with N.")
 
 
 def _mc_levels(df, ctrl):
@@ -757,13 +800,21 @@ CLAIMS: tuple[Claim, ...] = (
           "Rule: pm_capture, MB1, 10 % model error, seed 0: holds if the estimated run's peak arm-1 error is ≥ 10× "
           "the inertial run's (the model error enters), and the mixed run (inertial from 10 s) ends with ≤ 1/10 of "
           "the estimated run's final error (inertial feedback recovers in the terminal phase).", _pm_measurement),
-    Claim("pm_table1_cost_growth", "P&M", "TJ needs far fewer operations per step than MB1, and the gap grows with "
-          "the number of DOF N (Table I: TJ 3N², MB1 2N³ + 7N² multiplications).",
+    Claim("pm_table1_cost_growth", "P&M", "The operations of the TJ and MB1 control laws grow with the number of "
+          "DOF N as Table I says (TJ 3N² multiplications and 3N² - 2N additions, MB1 2N³ + 7N² and 2N³ + 5N² - 4N), "
+          "the model quantities given.",
+          "Table I; “the inverse of the Jacobian matrix and its time derivative ... are available symbolically”",
+          "Rule: (table1.json) holds if, per family (planar N = 5…13, spatial 9…15), the fitted exponents of the "
+          "multiplications and of the additions of the generated TJ (Eq. 28) and MB1 (Eq. 24, as the controller "
+          "evaluates it) law graphs -- CasADi SX counts with the robot's sparsity of J_q_hat, J_q_hat^-1 and H_delta "
+          "as given inputs -- are each within ±0.2 of Table I's formula fitted over the same N, and MB1's law costs "
+          "more than TJ's at every N. Eq. 23 formed literally and the whole step are reported beside it.", _pm_table1),
+    Claim("pm_table1_tj_cheaper", "P&M", "TJ needs far fewer operations per control step than MB1, and the gap "
+          "grows with N (§III.2, Table I).",
           "“implementation of TJ control significantly reduces the amount of required computations”",
-          "Rule: (operation counts from the SX graphs, table1.json) holds if, per family (planar N = 5…13, spatial), "
-          "the fitted exponent of the law's multiplications (model quantities given, as Table I assumes) is within "
-          "±0.2 of Table I's formula fitted over the same N, and the whole-step MB1 / TJ multiplication ratio is > 1 "
-          "and grows with N.", _pm_table1),
+          "Rule: (table1.json) holds if, per family, one whole MB1 step (model, Jacobian, solve, Eq. 15/19; counted "
+          "from the generated graph) needs at least 2× the multiplications and 2× the additions of a TJ step at every "
+          "N (“significantly”), and both ratios grow with N.", _pm_table1_step),
     Claim("pm_mc_model_error", "P&M", "The performance of the model-based algorithm deteriorates in the presence of "
           "larger model uncertainties (§IV.2); measured by the Monte-Carlo study.",
           "“a drastic deterioration in the performance of model-based algorithms in the presence of model "

@@ -366,12 +366,15 @@ def fig_pm_table1_cost(df, extras=None) -> Figure:
             ax.loglog(N, [r[f"law_{c}_mul"] for r in R], marker + "-", color=color, label=f"{c.upper()} law, {fam}")
             ax.loglog(N, [r[f"step_{c}_mul"] for r in R], marker + ":", color=color, mfc="none",
                       label=f"{c.upper()} whole step, {fam}")
+        if "law_mb1_eq23_mul" in R[0]:
+            ax.loglog(N, [r["law_mb1_eq23_mul"] for r in R], marker + "-.", color="C3", mfc="none",
+                      label=f"MB1 law, Eq. 23 formed, {fam}")
     Nall = np.array(sorted({r["N"] for r in ops}), float)
     ax.loglog(Nall, 3 * Nall ** 2, "--", color="C0", lw=0.8, label="Table I: 3N²")
     ax.loglog(Nall, 2 * Nall ** 3 + 7 * Nall ** 2, "--", color="C1", lw=0.8, label="Table I: 2N³ + 7N²")
     ax.set_xlabel("N (degrees of freedom)")
     ax.set_ylabel("multiplications per step (-)")
-    ax.set_title("(a) multiplications: law (model given) and whole step", fontsize=9)
+    ax.set_title("(a) multiplications: law graphs (model given) and whole step", fontsize=9)
     ax.legend(fontsize=7)
     wall = sorted((extras["table1"].get("rows") or []), key=lambda r: r["N"])
     if wall:
@@ -626,10 +629,12 @@ FIGURES: tuple[FigureSpec, ...] = (
                fig_pm_spatial_capture,
                shows=("pm_spatial_exact_tracking", "pm_spatial_tj_vs_mb1")),
     FigureSpec("pm_table1", "P&M", "P&M Table I, counted — (a) multiplications of one MB1 and one TJ step against N, "
-               "counted from the CasADi expression graphs: the laws with the model given (Table I's accounting, "
-               "solid) and the whole step on the robot's model (dotted), planar (N = 5…13) and spatial (N = 9, 12, 15); "
-               "dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time (secondary).", fig_pm_table1_cost,
-               shows=("pm_table1_cost_growth",)),
+               "counted from the CasADi expression graphs: the generated law graphs with the model given on each "
+               "robot's sparsity (Table I's accounting; solid: as the controllers evaluate them, dash-dot: MB1 with "
+               "H_hat = J^-T H J^-1 formed as Eq. 23 writes it) and the whole step on the robot's model (dotted), "
+               "planar (N = 5…13) and spatial (N = 9, 12, 15); dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time "
+               "(secondary).", fig_pm_table1_cost,
+               shows=("pm_table1_cost_growth", "pm_table1_tj_cheaper")),
     FigureSpec("mc_uncertainty", "P&M", "Monte-Carlo study (beyond P&M §IV, which shows one perturbed model) — "
                "median (solid) and 95th percentile (dashed) over seeds, per controller and model error level; MB2 "
                "(thin, crosses) lies on MB1 (thick): the planar laws differ by ~1e-12 of the error.",

@@ -230,15 +230,18 @@ def _table1_rows(data):
     for r in sorted(data.get("operations", []), key=lambda r: (r["family"], r["N"])):
         N = r["N"]
         w = wall.get(N) if r["family"] == "planar" else None
-        rows.append([r["family"], str(N), str(r["table_tj_mul"]), str(r["law_tj_mul"]), str(r["step_tj_mul"]),
-                     str(r["table_mb1_mul"]), str(r["law_mb1_mul"]), str(r["step_mb1_mul"]),
-                     _fmt(r["step_mb1_mul"] / r["step_tj_mul"]),
+        rows.append([r["family"], str(N), f'{r["table_tj_mul"]} / {r["table_tj_add"]}',
+                     f'{r["law_tj_mul"]} / {r["law_tj_add"]}', str(r["step_tj_mul"]),
+                     f'{r["table_mb1_mul"]} / {r["table_mb1_add"]}', f'{r["law_mb1_mul"]} / {r["law_mb1_add"]}',
+                     (f'{r["law_mb1_eq23_mul"]} / {r["law_mb1_eq23_add"]}' if "law_mb1_eq23_mul" in r else "—"),
+                     str(r["step_mb1_mul"]), _fmt(r["step_mb1_mul"] / r["step_tj_mul"]),
                      _fmt(w["tj_us"]) if w else "—", _fmt(w["mb1_us"]) if w else "—"])
     return rows
 
 
-_T1_HEAD = ["family", "N", "TJ mults, Table I 3N²", "TJ law (counted)", "TJ whole step (counted)",
-            "MB1 mults, Table I 2N³+7N²", "MB1 law (counted)", "MB1 whole step (counted)", "whole step MB1/TJ",
+_T1_HEAD = ["family", "N", "TJ mults / adds, Table I", "TJ law graph (counted)", "TJ whole step mults (counted)",
+            "MB1 mults / adds, Table I", "MB1 law graph (counted)", "MB1 Eq. 23 literal (counted)",
+            "MB1 whole step mults (counted)", "whole step MB1/TJ",
             "TJ wall (µs)", "MB1 wall (µs)"]
 
 
