@@ -26,6 +26,7 @@ from .io import write_bytes_atomic
 __all__ = ["FigureSpec", "FIGURES", "new_figure", "save_figure",
            "fig_pm2_singularity", "fig_pm4a_joint_angles", "fig_pm4b_snapshots", "fig_pm5_grasp_torque",
            "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_table1_cost", "fig_mc_uncertainty",
+           "fig_pm_measurement",
            "fig_uy3_deploy", "fig_uy4_cyclic", "fig_uy5_capture", "fig_uy6_capture_3axis", "fig_uy7_capture_2axis",
            "fig_uy_jstar"]
 
@@ -146,6 +147,29 @@ def fig_pm2_singularity(df, extras=None) -> Figure:
     axd.set_title("(d) MB1's largest actuator command over its limit, before clipping", fontsize=9)
     if axd.lines[:-1]:
         axd.legend(fontsize=7)
+    return fig
+
+
+_MEASUREMENT_RUNS = (("mb1", "inertial (every update)", dict(color="C0", lw=2.0)),
+                     ("mb1_estimated", "estimated (model integrated from t = 0)", dict(color="C3", lw=1.2)),
+                     ("mb1_mixed", "mixed (inertial from 10 s)", dict(color="C2", lw=1.2, ls="--")))
+
+
+def fig_pm_measurement(df, extras=None) -> Figure:
+    """P&M §III.1 measurement strategies on pm_capture (MB1, 10 % model error, seed 0): the first end
+    effector's error with inertial feedback, with the state estimated by integrating the controller's
+    model in real time, and mixed (inertial feedback in the terminal phase)."""
+    keys = {"scenario.name": "pm_capture", "uncertainty.level": 0.1, "uncertainty.seed": 0,
+            "planner.decel_ratio": 0.2, "planner.grasp_misalignment_deg": 0.0}
+    runs = [(select_run(df, {**keys, "controller.name": c}, "§III.1 measurement"), lab, st) for c, lab, st in _MEASUREMENT_RUNS]
+    fig, (ax,) = new_figure("pm_measurement", "P&M §III.1 — where q̂ comes from: MB1 on pm_capture, 10 % model error", 1, 1,
+                         size=(7.0, 3.8))
+    for run, lab, st in runs:
+        ax.semilogy(_t(run), np.maximum(_col(run, "ee_pos_err_arm1_ee") * 1e3, 1e-9), label=_tag(run, lab), **st)
+    ax.axvline(10.0, color="0.5", ls=":", lw=1.0, label="_inertial from")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("first end-effector error (mm)")
+    ax.legend(fontsize=8)
     return fig
 
 
@@ -603,6 +627,12 @@ FIGURES: tuple[FigureSpec, ...] = (
                "and stiff gains; switching Euler-angle sets (the paper's remedy) tracks through under the same "
                "conditions, as MB2 does. Scenario pm_3d_singularity.", fig_pm2_singularity,
                shows=("pm_fig2_singularity", "pm_fig2_error_grows", "pm_fig2_euler_switching")),
+    FigureSpec("pm_measurement", "P&M", "P&M §III.1 measurement strategies (controller.params.measurement) — the "
+               "first end effector's error on pm_capture, MB1 with 10 % model error: inertial feedback; the state "
+               "estimated by integrating the controller's own model in real time from the measured initial state "
+               "(the model error makes the estimate, and so the robot, drift: nothing corrects it); mixed, inertial "
+               "feedback from 10 s (the terminal phase), which brings the capture back to the inertial run's error.",
+               fig_pm_measurement, shows=("pm_measurement_strategies",)),
     FigureSpec("pm_fig4a", "P&M", "P&M Fig. 4(a) — joint angles of the MB1 capture run (10 % model error): "
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
