@@ -369,12 +369,19 @@ def _pm2(df, extras):
                  f"its commands stay at {_g(a.get('u_cmd_over_limit_peak_crossing'))} of the limits at the "
                  f"crossing and its error peaks at {_g(a['att_err_peak_after_deg'])}° after it — in exact arithmetic "
                  "S0 is singular only on a set the sampled attitude never hits exactly, so nothing fails computationally"]
+        variants = {k: v for k, v in m.items() if k in _FIG2_VARIANTS and not k.startswith("mb1_switch")}
+        if variants:
+            failed = [k for k, v in variants.items() if v["status"] != "ok" or v["nonfinite_samples"]]
+            parts.append("none of the 20 Hz / 10 % / stiff-gain runs fails computationally either" if not failed else
+                         f"{', '.join(failed)} ended {', '.join(variants[k]['status'] for k in failed)}")
         v = m.get("mb1_stiff_20hz_me10")
         if v:
-            parts.append(f"the failure the paper describes appears with stiff gains, 20 Hz and 10 % model error: the "
-                         f"command reaches {_g(v.get('u_cmd_over_limit_peak_crossing'))}× its limit at the "
-                         f"crossing ({v.get('saturated_steps', 0)} clipped steps) and the error jumps from "
-                         f"{_g(v['att_err_peak_approach_deg'])}° to {_g(v['att_err_peak_after_deg'])}°, still finite")
+            parts.append(f"what does appear, with stiff gains, 20 Hz and 10 % model error, is a command of "
+                         f"{_g(v.get('u_cmd_over_limit_peak_crossing'))}× its limit at the crossing "
+                         f"({v.get('saturated_steps', 0)} clipped steps) and an error jumping from "
+                         f"{_g(v['att_err_peak_approach_deg'])}° before to {_g(v['att_err_peak_after_deg'])}° after it, "
+                         "still finite (at 20 Hz and 10 % alone: "
+                         f"{_g(m.get('mb1_20hz_me10', {}).get('att_err_peak_after_deg'))}°)")
         expl = "; ".join(parts) + "."
     return m, holds, expl
 
