@@ -41,7 +41,8 @@ class ControllerConf:
     dls_threshold: float = 0.05
     min_manipulability: float = 1e-6
     damping: float = 0.05
-    # A controller of your own: its own parameters, checked by its from_config (the built-ins take none).
+    # A controller's own parameters, checked by its from_config (MB1, MB2, TJ: measurement, inertial_from_s;
+    # MB1, TJ also euler_switching, euler_switch_margin_deg -- README "Options of the built-in controllers").
     params: dict[str, Any] = field(default_factory=dict)
 
 

@@ -11,6 +11,8 @@ name: mb1
 kp: {spacecraft_position: 70, spacecraft_attitude: 100, arms: 100, pointing: 70, braked: 100}
 kd: {spacecraft_position: 15, spacecraft_attitude: 15, arms: 15, pointing: 15, braked: 15}
 ki: {}            # optional integral gains, same groups (the paper uses PD)
+# controller.params (none by default): measurement (inertial | estimated | mixed, P&M §III.1), inertial_from_s,
+# euler_switching (switch Euler-angle sets near beta = +-90 deg, §III), euler_switch_margin_deg -- see the README.
 gains_by_scenario:
   # pm_3d_singularity: the paper gives no gains for Fig. 2: MB1's (Eq. 26) rows for the spacecraft,
   # the arms and the pointing at 2 s settling with critical damping (kp = 4, kd = 4).
