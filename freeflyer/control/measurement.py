@@ -58,7 +58,10 @@ class EstimatedFeedback:
         self.estimate_error: list[tuple[float, float, float]] = []
 
     def __getattr__(self, name):  # gains, switches ... of the wrapped controller
-        return getattr(self.__dict__["inner"], name)
+        inner = self.__dict__.get("inner")
+        if inner is None:
+            raise AttributeError(name)
+        return getattr(inner, name)
 
     def __call__(self, t, q, v, sel, ref, dt: float = 0.0):
         m = self.model
