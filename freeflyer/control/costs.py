@@ -99,7 +99,7 @@ def _law_graphs(J, Jinv, H, C, jdqd, qdot, e, yd_des, ydd_des, kp, kd):
     return Q_mb1, Q_eq23, Q_tj
 
 
-def law_operation_counts_robot(desc, seed: int = 0) -> dict[str, dict[str, int]]:
+def law_operation_counts_robot(desc, seed: int = 0, functions=None) -> dict[str, dict[str, int]]:
     """Operations of the generated MB1 and TJ control-law graphs on robot ``desc``, the model
     quantities given (Table I: "the inverse of the Jacobian matrix and its time derivative ... are
     available symbolically") *with the robot's structure*: J_q_hat and H_delta as symbols of the
@@ -111,11 +111,12 @@ def law_operation_counts_robot(desc, seed: int = 0) -> dict[str, dict[str, int]]
     Returns
     -------
     {"mb1": ..., "mb1_eq23": ..., "tj": ...} each {"mul", "add", "other"}; N is the number of outputs
-    (every output a task row, as :func:`step_operation_counts`)
+    (every output a task row, as :func:`step_operation_counts`). ``functions``: the robot's
+    :func:`~freeflyer.model.dynamics.derive_functions`, when already derived.
     """
     from freeflyer.model.dynamics import derive_functions, mass_parameters
 
-    f = derive_functions(desc)
+    f = functions or derive_functions(desc)
     N = (3 if desc.planar else 6) + desc.n_joints
     p = ca.DM(mass_parameters(desc))
     qd = ca.SX.sym("q_delta", N)
@@ -139,13 +140,14 @@ def law_operation_counts_robot(desc, seed: int = 0) -> dict[str, dict[str, int]]
             "tj": count_operations(_fn("tj_law", ins, [Q_tj]))}
 
 
-def step_operation_counts(desc) -> dict[str, dict[str, int]]:
+def step_operation_counts(desc, functions=None) -> dict[str, dict[str, int]]:
     """Operations of one whole MB1 and TJ step on robot ``desc`` (every output a task row: the
     spacecraft position and attitude, each end effector's position, and each appendage's attitude
-    (planar) or pointing (spatial), truncated to N rows), from the generated model graph."""
+    (planar) or pointing (spatial), truncated to N rows), from the generated model graph
+    (``functions``: its :func:`~freeflyer.model.dynamics.derive_functions`, when already derived)."""
     from freeflyer.model.dynamics import derive_functions, mass_parameters
 
-    f = derive_functions(desc)
+    f = functions or derive_functions(desc)
     planar = desc.planar
     N = (3 if planar else 6) + desc.n_joints
     nt, nr = (2, 1) if planar else (3, 3)
@@ -239,7 +241,11 @@ def operation_count_table(planar_arms=(1, 2, 3, 4, 5), spatial_arms=(1, 2, 3)) -
         for n in arms:
             desc = parse_robot(mapping(n), source="table1")
             N = (3 if desc.planar else 6) + desc.n_joints
-            law, step, table = law_operation_counts_robot(desc), step_operation_counts(desc), table1_operations(N)
+            from freeflyer.model.dynamics import derive_functions
+
+            f = derive_functions(desc)
+            law, step, table = (law_operation_counts_robot(desc, functions=f), step_operation_counts(desc, functions=f),
+                                table1_operations(N))
             rows.append({"N": N, "family": family, "arms": n,
                          "table_tj_mul": table["tj"], "table_tj_add": table["tj_add"],
                          "table_mb1_mul": table["mb1"], "table_mb1_add": table["mb1_add"],
