@@ -102,11 +102,15 @@ def test_euler_set_change_is_only_a_change_of_coordinates(slew_plant):
 
 def test_euler_set_switching_tracks_through_beta_90(slew_plant):
     """The paper's remedy: where plain MB1 saturates at the crossing and loses 0.1 deg (stiff gains,
-    20 Hz, 10 % model error), MB1 switching sets tracks through beta = 90 deg to 105 deg within
-    0.01 deg (MB2's class), with no command past its limit."""
+    20 Hz, 10 % model error), MB1 switching sets (10 deg from the singularity) tracks through
+    beta = 90 deg to 105 deg within 0.01 deg (MB2's class), with no command past its limit."""
     plain, _, p = _closed_loop(slew_plant, HARD)
-    sw, ctrl, s = _closed_loop(slew_plant, HARD + ["+controller.params.euler_switching=true"])
-    assert sw.status == "ok" and ctrl.euler_switches, sw.message
+    sw, ctrl, s = _closed_loop(slew_plant, HARD + ["+controller.params.euler_switching=true",
+                                                   "+controller.params.euler_switch_margin_deg=10"])
+    assert sw.status == "ok", sw.message
+    # one switch, mid-slew, where beta passes 80 deg (10 deg from the singularity), and no bump there
+    ((t_switch, _),) = ctrl.euler_switches
+    assert 2.0 < t_switch < 4.0 and abs(np.degrees(np.interp(t_switch, s["t"], s["beta"])) - 80.0) < 0.5
     assert np.degrees(s["sc_att_err"].max()) < 0.01
     assert np.degrees(s["beta"][-1]) > 104.9 and s["beta_des"].max() > np.radians(104.9)
     assert s["u_cmd_peak_ratio"].max() < 1.0 and s["saturated_steps"].sum() == 0
