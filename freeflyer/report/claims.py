@@ -796,8 +796,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("pm_fig2_euler_switching", "P&M", "Switching to a different set of Euler angles near the singularity "
           "lets MB1 pass it (§III).",
           "“To avoid this situation, a different set of Euler angles must be used at such points”",
-          "Rule: holds if MB1 with controller.params.euler_switching (switching 10° from β = 90°; stiff gains kp 100, kd 20, 20 Hz, 10 % model "
-          "error: the run in which plain MB1 saturates at the crossing) ends ok with β past 90° and its peak "
+          "Rule: holds if MB1 with controller.params.euler_switching (switching 10° from β = 90°; stiff gains "
+          "kp 100, kd 20, 20 Hz, 10 % model error: the run in which plain MB1 saturates at the crossing) ends ok with β past 90° and its peak "
           "attitude error ≤ 0.1° in the 0.5 s before and after the crossing (MB2's bound), nothing non-finite.",
           _pm2_switch),
     Claim("pm_measurement_strategies", "P&M", "Without inertial measurements the error can be estimated by "
