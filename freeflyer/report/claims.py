@@ -409,12 +409,16 @@ def _pm2_growth(df, extras):
     holds = growth >= 2.0
     expl = None
     if not holds:
-        worst = max((m[k] for k in m if k.endswith("_growth_approach")), default=growth)
+        worst = max((m[k] for k in m if k.endswith("_growth_approach") and not k.startswith("mb1_switch")),
+                    default=growth)
+        after = ", ".join(f"{k[:-len('_growth_after_crossing')]} {m[k]:.3g}×" for k in m
+                          if k.endswith("_growth_after_crossing") and not k.startswith("mb1_switch"))
         expl = (f"MB1's attitude error changes by {growth:.2g}× on the approach (no stop imposed; at most "
                 f"{worst:.2g}× in the sample-rate / model-error / stiff-gain runs): the feedback linearization keeps "
                 "the Euler-angle error dynamics (Eq. 25-26) linear wherever S0 can be inverted, so the error does not "
-                "grow before β = 90°; where it grows is after the crossing (growth_after_crossing), most with a slow "
-                "sample rate, model error and stiff gains, whose commands saturate there.")
+                "grow before β = 90°. It grows after the crossing instead (peak after it over peak for t ≤ 3 s: "
+                f"{after or 'n/a'}), with the sample rate and model error, and most where stiff gains saturate the "
+                "commands.")
     return m, holds, expl
 
 
