@@ -25,7 +25,8 @@ from .io import write_bytes_atomic
 
 __all__ = ["FigureSpec", "FIGURES", "new_figure", "save_figure",
            "fig_pm2_singularity", "fig_pm4a_joint_angles", "fig_pm4b_snapshots", "fig_pm5_grasp_torque",
-           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_spatial_6dof", "fig_pm_table1_cost", "fig_mc_uncertainty",
+           "fig_pm6_decel_ratio", "fig_pm7_mb1_vs_tj", "fig_pm7_seeds", "fig_pm_spatial_capture", "fig_pm_spatial_6dof",
+           "fig_pm_table1_cost", "fig_mc_uncertainty", "fig_pm_measurement",
            "fig_uy3_deploy", "fig_uy4_cyclic", "fig_uy5_capture", "fig_uy6_capture_3axis", "fig_uy7_capture_2axis",
            "fig_uy_jstar"]
 
@@ -91,41 +92,84 @@ def _col(run, name):
 
 
 # ----------------------------------------------------------------------------- P&M
+_FIG2_LABELS = {"mb1_20hz": "MB1 20 Hz", "mb1_20hz_me10": "MB1 20 Hz, 10 %",
+                "mb1_stiff_20hz_me10": "MB1 stiff, 20 Hz, 10 %", "mb1_switch_stiff_20hz_me10": "MB1 switching sets, stiff, 20 Hz, 10 %"}
+
+
 def fig_pm2_singularity(df, extras=None) -> Figure:
-    """P&M Fig. 2 on pm_spatial_2arm: (a) attitude error of MB1 and MB2, (b) actual pitch beta of
-    both (continued Euler angles) and the desired beta, (c) the condition number of S0(delta)."""
-    runs = {c: select_run(df, {"scenario.name": "pm_3d_singularity", "controller.name": c}, "P&M Fig. 2")
-            for c in ("mb1", "mb2")}
-    fig, (ax, axb, axc) = new_figure("pm_fig2", "P&M Fig. 2 — through the Euler-angle singularity (β = 90° at 4.75 s), "
-                                     "pm_spatial_2arm", 3, 1, size=(7.0, 7.0), sharex=True)
-    styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--")}
+    """P&M Fig. 2 on pm_spatial_2arm: (a) attitude error of MB1 and MB2, and of the MB1 runs at 20 Hz,
+    10 % model error, stiff gains and switching Euler-angle sets when present, (b) actual pitch beta
+    (continued Euler angles) and the desired beta, (c) the condition number of S0(delta), (d) MB1's
+    largest command over its limit (before clipping) per output interval."""
+    from .claims import _FIG2, _FIG2_VARIANTS, _fig2_runs
+
+    mb1, mb2 = _fig2_runs(df)
+    runs = {"mb1": mb1, "mb2": mb2}
+    for tag, keys in _FIG2_VARIANTS.items():
+        try:
+            runs[tag] = select_run(df, {**_FIG2, **keys})
+        except NotInDataset:
+            continue
+    fig, (ax, axb, axc, axd) = new_figure("pm_fig2", "P&M Fig. 2 — through the Euler-angle singularity (β = 90° at 4.75 s), "
+                                          "pm_spatial_2arm", 4, 1, size=(7.0, 9.0), sharex=True)
+    styles = {"mb1": dict(color="C0", lw=2.2), "mb2": dict(color="C1", lw=1.2, ls="--"),
+              "mb1_20hz": dict(color="C2", lw=1.0), "mb1_20hz_me10": dict(color="C4", lw=1.0),
+              "mb1_stiff_20hz_me10": dict(color="C3", lw=1.0), "mb1_switch_stiff_20hz_me10": dict(color="C5", lw=1.0, ls="-.")}
+    label = {"mb1": CTRL_LABEL["mb1"], "mb2": CTRL_LABEL["mb2"], **_FIG2_LABELS}
     for c, run in runs.items():
-        ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, CTRL_LABEL[c]),
-                    **styles[c])
-        axb.plot(_t(run), _col(run, "beta") * DEG, label=f"{_tag(run, CTRL_LABEL[c])}: β actual", **styles[c])
-        axc.semilogy(_t(run), _col(run, "S0_cond"), label=_tag(run, CTRL_LABEL[c]), **styles[c])
+        ax.semilogy(_t(run), np.maximum(_col(run, "sc_att_err") * DEG, 1e-9), label=_tag(run, label[c]), **styles[c])
+        if c in ("mb1", "mb2"):
+            axb.plot(_t(run), _col(run, "beta") * DEG, label=f"{_tag(run, label[c])}: β actual", **styles[c])
+            axc.semilogy(_t(run), _col(run, "S0_cond"), label=_tag(run, label[c]), **styles[c])
+        if c != "mb2" and "u_cmd_peak_ratio" in run.columns:
+            axd.semilogy(_t(run), np.maximum(_col(run, "u_cmd_peak_ratio"), 1e-6), label=_tag(run, label[c]), **styles[c])
         if run.attrs.get("status", "ok") != "ok":  # where the run stopped
             t_end = float(_t(run)[-1])
             for a in (ax, axb, axc):
                 a.axvline(t_end, color=styles[c]["color"], ls="-.", lw=0.8, label="_stop")
-    for a in (ax, axb, axc):
+    for a in (ax, axb, axc, axd):
         a.axvline(4.75, color="0.5", ls=":", lw=1.0, label="_singularity")
     ax.set_ylabel("attitude error (deg)")
     ax.set_title("(a) spacecraft attitude error angle (log scale)", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     run = runs["mb2"]
     axb.plot(_t(run), _col(run, "beta_des") * DEG, color="k", lw=0.8, ls=":", label="β desired")
     axb.axhline(90.0, color="r", ls="--", lw=0.8, label="_beta 90")
     axb.set_ylabel("pitch β (deg)")
     axb.set_title("(b) pitch angle, actual and desired (T0 = Rz(γ) Ry(β) Rx(α))", fontsize=9)
     axb.legend(fontsize=8)
-    from freeflyer.control.mb1 import S0_COND_LIMIT
-
-    axc.axhline(S0_COND_LIMIT, color="r", ls="--", lw=0.8, label="MB1 limit")
     axc.set_ylabel("cond S0(δ) (-)")
-    axc.set_xlabel("t (s)")
-    axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude", fontsize=9)
+    axc.set_title("(c) conditioning of S0(δ), Eq. (15), at the actual attitude (nothing imposed)", fontsize=9)
     axc.legend(fontsize=8)
+    axd.axhline(1.0, color="r", ls="--", lw=0.8, label="_limit")
+    axd.set_ylabel("peak |u_cmd| / limit (-)")
+    axd.set_xlabel("t (s)")
+    axd.set_title("(d) MB1's largest actuator command over its limit, before clipping", fontsize=9)
+    if axd.lines[:-1]:
+        axd.legend(fontsize=7)
+    return fig
+
+
+_MEASUREMENT_RUNS = (("mb1", "inertial (every update)", dict(color="C0", lw=2.0)),
+                     ("mb1_estimated", "estimated (model integrated from t = 0)", dict(color="C3", lw=1.2)),
+                     ("mb1_mixed", "mixed (inertial from 10 s)", dict(color="C2", lw=1.2, ls="--")))
+
+
+def fig_pm_measurement(df, extras=None) -> Figure:
+    """P&M §III.1 measurement strategies on pm_capture (MB1, 10 % model error, seed 0): the first end
+    effector's error with inertial feedback, with the state estimated by integrating the controller's
+    model in real time, and mixed (inertial feedback in the terminal phase)."""
+    keys = {"scenario.name": "pm_capture", "uncertainty.level": 0.1, "uncertainty.seed": 0,
+            "planner.decel_ratio": 0.2, "planner.grasp_misalignment_deg": 0.0}
+    runs = [(select_run(df, {**keys, "controller.name": c}, "§III.1 measurement"), lab, st) for c, lab, st in _MEASUREMENT_RUNS]
+    fig, (ax,) = new_figure("pm_measurement", "P&M §III.1 — where q̂ comes from: MB1 on pm_capture, 10 % model error", 1, 1,
+                         size=(7.0, 3.8))
+    for run, lab, st in runs:
+        ax.semilogy(_t(run), np.maximum(_col(run, "ee_pos_err_arm1_ee") * 1e3, 1e-9), label=_tag(run, lab), **st)
+    ax.axvline(10.0, color="0.5", ls=":", lw=1.0, label="_inertial from")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("first end-effector error (mm)")
+    ax.legend(fontsize=8)
     return fig
 
 
@@ -346,12 +390,15 @@ def fig_pm_table1_cost(df, extras=None) -> Figure:
             ax.loglog(N, [r[f"law_{c}_mul"] for r in R], marker + "-", color=color, label=f"{c.upper()} law, {fam}")
             ax.loglog(N, [r[f"step_{c}_mul"] for r in R], marker + ":", color=color, mfc="none",
                       label=f"{c.upper()} whole step, {fam}")
+        if "law_mb1_eq23_mul" in R[0]:
+            ax.loglog(N, [r["law_mb1_eq23_mul"] for r in R], marker + "-.", color="C3", mfc="none",
+                      label=f"MB1 law, Eq. 23 formed, {fam}")
     Nall = np.array(sorted({r["N"] for r in ops}), float)
     ax.loglog(Nall, 3 * Nall ** 2, "--", color="C0", lw=0.8, label="Table I: 3N²")
     ax.loglog(Nall, 2 * Nall ** 3 + 7 * Nall ** 2, "--", color="C1", lw=0.8, label="Table I: 2N³ + 7N²")
     ax.set_xlabel("N (degrees of freedom)")
     ax.set_ylabel("multiplications per step (-)")
-    ax.set_title("(a) multiplications: law (model given) and whole step", fontsize=9)
+    ax.set_title("(a) multiplications: law graphs (model given) and whole step", fontsize=9)
     ax.legend(fontsize=7)
     wall = sorted((extras["table1"].get("rows") or []), key=lambda r: r["N"])
     if wall:
@@ -600,10 +647,18 @@ class FigureSpec:
 FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("pm_fig2", "P&M", "P&M Fig. 2 on pm_spatial_2arm (both arms in task space, antenna held inertially) — "
                "(a) spacecraft attitude error, (b) actual β of MB1 and MB2 (continued Euler angles) and the desired β, "
-               "(c) cond S0(δ): MB1, integrating its own Euler angles, stops at 4.74 s where cond S0 passes its limit "
-               "10³ (β = 89.9°); MB2 (Euler parameters) tracks through β = 90° to 105°. MB1's error does not grow "
-               "before it stops (see the claims). Scenario pm_3d_singularity.", fig_pm2_singularity,
-               shows=("pm_fig2_singularity", "pm_fig2_error_grows")),
+               "(c) cond S0(δ), (d) MB1's largest command over its limit. Nothing imposed: MB1 solves Eq. (15)/(19) "
+               "however ill-conditioned S0 is and passes β = 90° in exact arithmetic; its error grows after the "
+               "crossing, and its commands pass the actuator limits there, with a 20 Hz sample rate, 10 % model error "
+               "and stiff gains; switching Euler-angle sets (the paper's remedy) tracks through under the same "
+               "conditions, as MB2 does. Scenario pm_3d_singularity.", fig_pm2_singularity,
+               shows=("pm_fig2_singularity", "pm_fig2_error_grows", "pm_fig2_euler_switching")),
+    FigureSpec("pm_measurement", "P&M", "P&M §III.1 measurement strategies (controller.params.measurement) — the "
+               "first end effector's error on pm_capture, MB1 with 10 % model error: inertial feedback; the state "
+               "estimated by integrating the controller's own model in real time from the measured initial state "
+               "(the model error makes the estimate, and so the robot, drift: nothing corrects it); mixed, inertial "
+               "feedback from 10 s (the terminal phase), which brings the capture back to the inertial run's error.",
+               fig_pm_measurement, shows=("pm_measurement_strategies",)),
     FigureSpec("pm_fig4a", "P&M", "P&M Fig. 4(a) — joint angles of the MB1 capture run (10 % model error): "
                "arms at home during the chase, smooth motion during capture; the antenna keeps its inertial "
                "attitude.", fig_pm4a_joint_angles),
@@ -635,10 +690,12 @@ FIGURES: tuple[FigureSpec, ...] = (
                "orientation error of each hand, MB1 (δ_E), MB2 (Eq. 37 per hand) and TJ.", fig_pm_spatial_6dof,
                shows=("pm_spatial_6dof_exact_tracking",)),
     FigureSpec("pm_table1", "P&M", "P&M Table I, counted — (a) multiplications of one MB1 and one TJ step against N, "
-               "counted from the CasADi expression graphs: the laws with the model given (Table I's accounting, "
-               "solid) and the whole step on the robot's model (dotted), planar (N = 5…13) and spatial (N = 9, 12, 15); "
-               "dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time (secondary).", fig_pm_table1_cost,
-               shows=("pm_table1_cost_growth",)),
+               "counted from the CasADi expression graphs: the generated law graphs with the model given on each "
+               "robot's sparsity (Table I's accounting; solid: as the controllers evaluate them, dash-dot: MB1 with "
+               "H_hat = J^-T H J^-1 formed as Eq. 23 writes it) and the whole step on the robot's model (dotted), "
+               "planar (N = 5…13) and spatial (N = 9, 12, 15); dashed: Table I's 3N² and 2N³ + 7N²; (b) wall time "
+               "(secondary).", fig_pm_table1_cost,
+               shows=("pm_table1_cost_growth", "pm_table1_tj_cheaper")),
     FigureSpec("mc_uncertainty", "P&M", "Monte-Carlo study (beyond P&M §IV, which shows one perturbed model) — "
                "median (solid) and 95th percentile (dashed) over seeds, per controller and model error level; MB2 "
                "(thin, crosses) lies on MB1 (thick): the planar laws differ by ~1e-12 of the error.",
