@@ -67,6 +67,14 @@ class UncertaintyConf:
 
 
 @dataclass
+class BrakeConf:
+    # capture (P&M §IV.1): what holds an arm at home until its grasp point is in reach
+    kind: Optional[str] = None     # locked | pd | law (freeflyer.control.brake.BRAKE_KINDS); null: law
+    bandwidth: float = 20.0        # rad/s, the brake PD's natural frequency (kp = I w^2)
+    damping: float = 1.0           # -, its damping ratio (kd = 2 zeta I w)
+
+
+@dataclass
 class ScenarioConf:
     # The scenario kind (freeflyer.scenarios.kind.ScenarioKind): the built-ins' and yours alike.
     _target_: str = MISSING
@@ -84,6 +92,7 @@ class ScenarioConf:
     # capture and slew: appendage roles; null = from the robot's structure (freeflyer.scenarios.kinds)
     arms: Optional[list[str]] = None         # capture: the two capturing arms (+x grasp first); slew: EEs tracked
     pointing: Optional[list[str]] = None     # antennas whose attitude / boresight is held inertially
+    brake: BrakeConf = field(default_factory=BrakeConf)   # capture: the joint-space brake of the held arms
     # joint_motion (U&Y A1, A2)
     waypoints_deg: Optional[list[Any]] = None   # lists of joint angles (deg); Any: OmegaConf refuses ints in nested float lists; checked by the kind
     segment_durations: Optional[list[float]] = None

@@ -46,6 +46,11 @@ class CaptureSettings:
     replan_tolerance: float = 0.02         # m, measured target off its predicted path -> replan (§IV.1)
     target_dv_time: float | None = None    # s, the target's velocity changes by target_dv then (a test of replanning)
     target_dv: tuple = (0.0, 0.0)          # m/s, inertial
+    brake: str = "law"                     # what holds a joint at home (freeflyer.control.brake.BRAKE_KINDS)
+    brake_bandwidth: float = 20.0          # rad/s, the brake PD's natural frequency
+    brake_damping: float = 1.0             # -, the brake PD's damping ratio
+    control_dt: float = 0.0                # s, the zero-order hold: the spacecraft's feedforward acceleration is
+                                           # the plan's mean over the next period (0: its value at t)
 
 
 def _output_groups(robot, arms, pointing, pointing_rows: int) -> tuple[str, ...]:
@@ -95,6 +100,10 @@ class CaptureScenario:
         self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
                           for arm in settings.capture_arms}
         self.replans: list[float] = []
+        self.brake = (settings.brake, settings.brake_bandwidth, settings.brake_damping)
+        # each end effector's home position relative to the spacecraft CM, spacecraft frame: where the
+        # home posture puts it on the spacecraft's desired pose (the chase's desired position, Fig. 7a)
+        self._ee_home_B = {app.name: self._offset_B(self.q0, app) for app in d.appendages}
         self._plan(0.0, self.x0_I, self.q0[2], v0_B, settings.omega0, x_obj0, v_rel)
 
     def _plan(self, t_now, x_sc_I, theta, v_sc_B, omega, x_obj_B, v_obj_rel_B):
@@ -146,6 +155,23 @@ class CaptureScenario:
                 self.t_switch[arm] = first_time_in_reach(shoulder, lambda t, g=grasp: g, 0.0, reach, t_grid)
             except PlanningError as exc:
                 raise PlanningError(f"{arm} can never reach its grasp point: {exc}") from None
+
+    def _offset_B(self, q, app):
+        """(2,) m: ``app``'s end effector relative to the spacecraft CM, spacecraft frame, at ``q``."""
+        r = self.robot
+        p_ee = r.task_rows_euler(q)[r.task_row_index[f"{app.end_effector}_position"]]
+        return _rot2(q[2]).T @ (p_ee - r.body_poses(q)[r.body_names[0]][0][:2])
+
+    def home_point(self, arm, t):
+        """Position, velocity, acceleration (each (2,), inertial) of ``arm``'s end effector in its home
+        posture on the spacecraft's *desired* motion: ``x0_des + T0(theta_des) r_B`` and its derivatives
+        (``r_B`` its home offset in the spacecraft frame). The desired position of a braked end effector,
+        and where its capture quintic starts (position, velocity and acceleration continuous, §IV.1)."""
+        pos, vel, acc = self.plan.evaluate(t - self.plan_t0)
+        th, w, a = self.plan.evaluate_rotation(t - self.plan_t0)
+        r = _rot2(th) @ self._ee_home_B[arm]
+        perp = np.array([-r[1], r[0]])   # d/dtheta of T0(theta) r_B
+        return pos + r, vel + w * perp, acc + a * perp - w ** 2 * r
 
     def _maybe_replan(self, t, q, v):
         """Replan the chase when the measured target leaves its predicted path by more than
@@ -201,6 +227,13 @@ class CaptureScenario:
         y, yd, ydd = [], [], []
         pos, vel, acc = self.plan.evaluate(t - self.plan_t0)
         th, w, a = self.plan.evaluate_rotation(t - self.plan_t0)
+        dt = self.s.control_dt
+        if dt > 0:
+            # the parabolic profiles' acceleration steps (Eq. 42) fall inside a hold period: its mean over
+            # the period, (v(t + dt) - v(t)) / dt, is the constant acceleration that ends the period at the
+            # planned velocity -- the value at t would leave a velocity error a * (step's share of dt)
+            acc = (self.plan.evaluate(t + dt - self.plan_t0)[1] - vel) / dt
+            a = (self.plan.evaluate_rotation(t + dt - self.plan_t0)[1] - w) / dt
         for k in range(2):
             rows.append(("task", idx["spacecraft_position"][k])); angular.append(False); labels.append("xy"[k] + "0")
         y += list(pos); yd += list(vel); ydd += list(acc)
@@ -236,13 +269,14 @@ class CaptureScenario:
     def _segment(self, arm, t, q, v):
         seg = self.segments.get(arm)
         if seg is None:
-            r = self.robot
-            rows = self._ee_index[arm]
-            p0 = r.task_rows_euler(q)[rows]
-            v0 = (r.task_jacobian_velocity(q) @ v)[rows]
+            # from the desired state the home posture had at the switch: the desired end-effector
+            # motion is continuous in position, velocity and acceleration (§IV.1); the actual hand's
+            # offset from it (the brake's deflection, the spacecraft's error) is the error the
+            # task-space law takes over -- the paper's "transition to the task-space control phase"
+            p0, v0, a0 = self.home_point(arm, t)
             t_end = max(self.s.t_f, t + 1e-3)
             v_obj = self.predicted[2]
-            seg = QuinticSegment(p0, v0, np.zeros(2), self.grasp_tf[arm] + v_obj * (t_end - self.s.t_f),
+            seg = QuinticSegment(p0, v0, a0, self.grasp_tf[arm] + v_obj * (t_end - self.s.t_f),
                                  v_obj, np.zeros(2), t, t_end)
             self.segments[arm] = seg
         return seg
@@ -256,21 +290,22 @@ class CaptureScenario:
         th_des, _, _ = self.plan.evaluate_rotation(t - self.plan_t0)
         out["sc_att_err"] = float(abs(wrap_angle(th_des - q[2])))
         d = r.description
-        home = r.home_configuration()
         for app in d.appendages:
             rows = r.task_row_index[f"{app.end_effector}_position"]
             actual = y[rows]
             if app.name in self.segments:
                 desired = self.segments[app.name].evaluate(t)[0]
-            else:
-                q_des = q.copy()
-                joints = r.appendage_joint_indices(app.name)
-                if app.name in self.s.pointing:
-                    err = wrap_angle(self.pointing_angle[app.name] - y[r.task_row_index[f"{app.name}_attitude"][0]])
-                    q_des[3 + joints[-1]] += err
-                else:
-                    q_des[3 + np.array(joints)] = home[3 + np.array(joints)]
-                desired = r.task_rows_euler(q_des)[rows]
+            elif app.name in self.s.pointing:
+                # the antenna at its held inertial attitude on the spacecraft's desired pose
+                q_des = self.q0.copy()
+                q_des[2] = th_des
+                joint = 3 + r.appendage_joint_indices(app.name)[-1]
+                q_des[joint] += wrap_angle(self.pointing_angle[app.name]
+                                           - r.task_rows_euler(q_des)[r.task_row_index[f"{app.name}_attitude"][0]])
+                pos, _, _ = self.plan.evaluate(t - self.plan_t0)
+                desired = pos + _rot2(th_des) @ self._offset_B(q_des, app)
+            else:   # held at home: the home posture on the spacecraft's desired pose (P&M Fig. 7a's chase)
+                desired = self.home_point(app.name, t)[0]
             out[f"ee_pos_err_{app.end_effector}"] = float(np.linalg.norm(desired - actual))
         p_obj = self.target_position(t)
         out["target_x"], out["target_y"] = float(p_obj[0]), float(p_obj[1])

@@ -169,6 +169,12 @@ class ClosedLoopKind(ScenarioKind):
         control_dt = 1.0 / float(s["control_rate"])
         controller = make_controller(model, ControllerContext(self.scenario_name, tuple(scenario.output_groups),
                                                               control_dt))
+        brake = getattr(scenario, "brake", None)   # (kind, omega_b, zeta): the held joints' brake (P&M §IV.1)
+        if brake is not None and brake[0] != "law":
+            from freeflyer.control.brake import BrakedController, JointBrake
+
+            controller = BrakedController(controller, JointBrake.design(model, *brake[1:]),
+                                          plant if brake[0] == "locked" else None)
         fmu_plant = None
         if s["plant"] == "fmu":
             if fmu_path is None:

@@ -100,6 +100,25 @@ def _validate_planner(p: Mapping[str, Any], dim: int) -> None:
         raise ValueError(f"planner.reach_margin: must be in (0, 1] (got {p['reach_margin']})")
 
 
+def _validate_brake(brake) -> None:
+    """scenario.brake.*: the joint-space brake of P&M §IV.1 (:data:`freeflyer.control.brake.BRAKE_KINDS`)."""
+    from freeflyer.control.brake import BRAKE_KINDS
+
+    brake = brake or {}
+    kind = brake.get("kind")
+    if kind is not None and kind not in BRAKE_KINDS:
+        raise ValueError(f"scenario.brake.kind: must be one of {', '.join(BRAKE_KINDS)} or null (got {kind!r})")
+    for key in ("bandwidth", "damping"):
+        if key in brake:
+            positive(brake[key], f"scenario.brake.{key}")
+
+
+def _brake_settings(brake) -> dict:
+    brake = brake or {}
+    return {"brake": brake.get("kind") or "law", "brake_bandwidth": float(brake.get("bandwidth", 20.0)),
+            "brake_damping": float(brake.get("damping", 1.0))}
+
+
 class _Capture(ClosedLoopKind):
     """Chase and capture of a drifting target with two arms, P&M §IV (planar or spatial)."""
 
@@ -162,6 +181,7 @@ class PlanarCapture(_Capture):
                              f"planar; got {sc['target_omega']!r}); leave it null")
         if sc.get("target_dv") is not None:
             numbers(sc["target_dv"], "scenario.target_dv", 2, "velocity components (m/s)")
+        _validate_brake(sc.get("brake"))
         if sc.get("target_dv_time") is not None:
             positive(sc["target_dv_time"], "scenario.target_dv_time", allow_zero=True)
             if sc.get("target_dv") is None:
@@ -182,7 +202,8 @@ class PlanarCapture(_Capture):
             grasp_half_width=float(p["grasp_half_width"]), grasp_misalignment_deg=float(p["grasp_misalignment_deg"]),
             reach_margin=float(p["reach_margin"]), replan_tolerance=float(p["replan_tolerance"]),
             target_dv_time=None if sc.get("target_dv_time") is None else float(sc["target_dv_time"]),
-            target_dv=tuple(sc.get("target_dv") or (0.0, 0.0)), capture_arms=arms, pointing=pointing)
+            target_dv=tuple(sc.get("target_dv") or (0.0, 0.0)), capture_arms=arms, pointing=pointing,
+            control_dt=1.0 / float(self.cfg["sim"]["control_rate"]), **_brake_settings(sc.get("brake")))
         return self._plan(CaptureScenario, plant, settings)
 
 
@@ -196,6 +217,9 @@ class SpatialCapture(_Capture):
         sc = self.settings
         if sc.get("target_omega") is not None:
             numbers(sc["target_omega"], "scenario.target_omega", 3, "rate components (rad/s, inertial)")
+        if (sc.get("brake") or {}).get("kind") is not None:
+            raise ValueError("scenario.brake.kind: the spatial capture holds its arms by the task-space law's joint "
+                             f"rows (the brake of its own is pm_capture's); leave it null (got {sc['brake']['kind']!r})")
         for key in ("target_dv", "target_dv_time"):
             if sc.get(key) is not None:
                 raise ValueError(f"scenario.{key}: the spatial capture does not model a change of the target's "
