@@ -7,6 +7,7 @@ workers: null                 # processes; null = one per core
 study: uncertainty_study      # conf/experiment/<name>.yaml or a YAML path: its hydra.sweeper.params define the Monte-Carlo sweep
 study_seeds: 10               # seeds per (controller, level) in the main job (the CLI study uses 20)
 fig7_seeds: 20                # Fig. 7a's TJ/MB1 ratio over seeds 0..19 (MB1, TJ at 10 %; the study's seeds are reused)
+claim_seeds: 10               # Fig. 5, 6 and the spatial capture at 10 % over seeds 0..9 (the claims judge the distribution)
 table1_arms: [1, 2, 3, 4, 5]  # planar robots with 1..5 two-link arms: N = 5..13 DOF
 table1_spatial_arms: [1, 2, 3] # spatial robots with 1..3 three-DOF arms: N = 9, 12, 15 DOF (operation counts only)
 robots: [pm_planar_3arm, pm_spatial_2arm, uy_3dof]   # dynamics self-check

@@ -36,6 +36,7 @@ class PaperConf:
     study: str = "uncertainty_study"
     study_seeds: int = 10
     fig7_seeds: int = 20
+    claim_seeds: int = 10
     table1_arms: list[int] = field(default_factory=lambda: [1, 2, 3, 4, 5])
     table1_spatial_arms: list[int] = field(default_factory=lambda: [1, 2, 3])
     robots: list[str] = field(default_factory=list)

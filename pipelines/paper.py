@@ -99,7 +99,7 @@ def check_settings(cfg: DictConfig) -> Path:
         if not is_robot_path(str(name)):
             raise ValueError(f"robots: unknown robot {name!r} (built-ins: {', '.join(known)}; or a robot YAML/URDF file)")
         parse_robot_file(str(name))   # a one-line ValueError naming the file when it is not a robot
-    for key, least in (("workers", 1), ("study_seeds", 0), ("fig7_seeds", 0), ("seed", 0)):
+    for key, least in (("workers", 1), ("study_seeds", 0), ("fig7_seeds", 0), ("claim_seeds", 0), ("seed", 0)):
         value = cfg[key]
         if key == "workers" and value is None:
             continue
@@ -228,6 +228,13 @@ def _main(cfg: DictConfig) -> None:
     # Fig. 7a's ratio over seeds: MB1 and TJ at 10 % for the seeds the study does not run
     jobs += [["scenario=pm_capture", f"controller={c}", "uncertainty.level=0.1", f"uncertainty.seed={k}"]
              for c in ("mb1", "tj") for k in range(int(cfg.study_seeds), int(cfg.fig7_seeds))]
+    # Fig. 5 (5 deg misaligned grasp), Fig. 6 (a2 = a1) and the spatial capture at 10 % over seeds: the
+    # claims judge the distribution, not one draw (the symmetric / a2 = 0.2 a1 runs are the study's)
+    pm10 = ["uncertainty.level=0.1"]
+    for k in range(int(cfg.claim_seeds)):
+        jobs += [["scenario=pm_capture", "controller=mb1", *pm10, f"uncertainty.seed={k}", "planner.grasp_misalignment_deg=5"],
+                 ["scenario=pm_capture", "controller=mb1", *pm10, f"uncertainty.seed={k}", "planner.decel_ratio=1.0"],
+                 *[["scenario=pm_spatial_capture", f"controller={c}", *pm10, f"uncertainty.seed={k}"] for c in ("mb1", "tj")]]
     # the figures' runs are also study runs (MB1/TJ/MB2 at 10 %, seed 0): run each once
     jobs = [list(o) for o in dict.fromkeys(tuple(sorted(o)) for o in jobs)]
     counts = run_all(jobs, runs_dir, workers)

@@ -17,10 +17,10 @@ from typing import Callable
 
 import numpy as np
 
-from .data import (PM_PAPER_RUN, PM_T_F, NotInDataset, capture_start, monte_carlo_table, robot_for,
+from .data import (PM_PAPER_RUN, PM_T_F, NotInDataset, capture_start, describe, monte_carlo_table, robot_for,
                    runs_matching, select_run, thrust_magnitude)
 
-__all__ = ["claims", "CLAIMS", "Claim", "fig7_seed_ratios"]
+__all__ = ["claims", "CLAIMS", "Claim", "fig7_seed_ratios", "first_appendage"]
 
 DEG = np.pi / 180.0
 _PM6_LO, _PM6_HI = PM_T_F / 3.0, PM_T_F   # s: after the acceleration segment, up to the grasp at t_f
@@ -61,17 +61,88 @@ def _in(lo, x, hi):
     return lo <= x <= hi
 
 
-# ----------------------------------------------------------------------------- P&M Fig. 7
-def _fig7(df):
-    return _pm(df, "Fig. 7", **{"controller.name": "mb1"}), _pm(df, "Fig. 7", **{"controller.name": "tj"})
+# ----------------------------------------------------------------------------- P&M Fig. 5-7
+FIG7_MIN_SEEDS = 20  # Fig. 7a's ratio: a distribution over at least this many model-error seeds
+CLAIM_MIN_SEEDS = 10  # every other claim of Fig. 5-7 and the spatial capture: at least this many seeds
+# "about forty", "almost half", "almost 50 %": within 25 % of the paper's number -- for "about forty"
+# that is 30 ... 50, half-way to the round numbers either side; the same tolerance for every "about".
+ABOUT = 0.25
+# Which appendage is the paper's first manipulator: Eq. (38) orders q as theta^(1), theta^(2), theta^(3)
+# and §IV.2 gives q(0) = (0, 0, -30, 45, 90, 135, -90, 30) deg, so manipulator 1 starts at (45, 90) deg
+# (Table II lists it first; Fig. 4a plots it first). Its end effector is the "first end-effector" of
+# Fig. 6c and 7a and its joints the "first manipulator" of Fig. 7c.
+PM_FIRST_HOME_DEG = (45.0, 90.0)
 
 
-FIG7_MIN_SEEDS = 20  # the issue's "distributions, not one draw": at least this many seeds
+def _about(x, value):
+    return _in(value * (1.0 - ABOUT), x, value * (1.0 + ABOUT))
 
 
-def _peaks_by_phase(run, col="ee_pos_err_arm1_ee"):
-    """Peak of ``col`` over the whole run, the chase and the capture phase (NaN when a phase is absent)."""
-    e, ph = _arr(run, col), run["phase"].to_numpy()
+def _pm10_keys(df):
+    """pm_capture at 10 % model error with the nominal planner, any seed (every body perturbed)."""
+    keys = {k: v for k, v in PM_PAPER_RUN.items() if k != "uncertainty.seed"}
+    if "uncertainty.bodies" in df.columns or "uncertainty_bodies" in df.columns:
+        keys["uncertainty.bodies"] = "all"
+    return keys
+
+
+def _by_seed(df, keys, what, min_seeds=CLAIM_MIN_SEEDS) -> dict:
+    """``{seed: run}`` of the runs matching ``keys`` (any ``uncertainty.seed``) that ended ok;
+    NotInDataset when fewer than ``min_seeds`` did."""
+    out = {}
+    for name in runs_matching(df, keys):
+        seed = int(df.loc[df["run"] == name, "uncertainty_seed"].iloc[0])
+        if seed in out:
+            continue
+        try:
+            out[seed] = _ok(select_run(df, {**keys, "uncertainty.seed": seed}, what))
+        except NotInDataset:
+            continue
+    if len(out) < min_seeds:
+        raise NotInDataset(f"{what}: {len(out)} seeds ended ok ({describe(keys)}), need {min_seeds}")
+    return dict(sorted(out.items()))
+
+
+def _paired(df, keys_a, keys_b, what, min_seeds=CLAIM_MIN_SEEDS) -> dict:
+    """``{seed: (run_a, run_b)}`` for the seeds where both ended ok (at least ``min_seeds``)."""
+    a = _by_seed(df, keys_a, what, 0)
+    b = _by_seed(df, keys_b, what, 0)
+    both = {k: (a[k], b[k]) for k in sorted(set(a) & set(b))}
+    if len(both) < min_seeds:
+        raise NotInDataset(f"{what}: {len(both)} seeds with both runs ok, need {min_seeds}")
+    return both
+
+
+def _quartiles(x):
+    q1, med, q3 = np.nanpercentile(np.asarray(x, float), [25, 50, 75])
+    return float(q1), float(med), float(q3)
+
+
+def _dist(m, name, values):
+    """Median and quartiles of ``values`` into ``m`` as ``<name>_median``, ``_q1``, ``_q3``; returns the median."""
+    m[f"{name}_q1"], m[f"{name}_median"], m[f"{name}_q3"] = _quartiles(values)
+    return m[f"{name}_median"]
+
+
+def first_appendage(run):
+    """The paper's first manipulator on the run's robot: the appendage whose home joint angles are
+    §IV.2's theta^(1) = (45°, 90°) (:data:`PM_FIRST_HOME_DEG`); NotInDataset when none is."""
+    robot = robot_for(run)
+    for app in robot.description.appendages:
+        home = tuple(np.degrees([link.home for link in app.links]))
+        if len(home) == len(PM_FIRST_HOME_DEG) and np.allclose(home, PM_FIRST_HOME_DEG, atol=1e-6):
+            return app
+    raise NotInDataset(f"robot {robot.name}: no appendage starts at P&M's theta^(1) = {PM_FIRST_HOME_DEG} deg")
+
+
+def _first_ee(run):
+    return first_appendage(run).end_effector
+
+
+def _peaks_by_phase(run, col=None):
+    """Peak of ``col`` (default: the first end effector's ``ee_pos_err``) over the whole run, the chase
+    and the capture phase (NaN when a phase is absent)."""
+    e, ph = _arr(run, col or f"ee_pos_err_{_first_ee(run)}"), run["phase"].to_numpy()
     out = {"whole": float(np.nanmax(e))}
     for phase in ("chase", "capture"):
         sel = ph == phase
@@ -80,29 +151,25 @@ def _peaks_by_phase(run, col="ee_pos_err_arm1_ee"):
 
 
 def fig7_seed_ratios(df) -> dict:
-    """Per seed, TJ's peak arm-1 EE error over MB1's (whole run, chase, capture), pm_capture at 10 %
+    """Per seed, TJ's peak first-EE error over MB1's (whole run, chase, capture), pm_capture at 10 %
     model error with the nominal planner, every body perturbed: ``{seed: {phase: ratio}}`` plus the
-    MB1 peaks. Only seeds with both runs ok count."""
-    keys = {k: v for k, v in PM_PAPER_RUN.items() if k != "uncertainty.seed"}
-    if "uncertainty.bodies" in df.columns:
-        keys["uncertainty.bodies"] = "all"
+    MB1 and TJ peaks (``mb1_<phase>_m``, ``tj_<phase>_m``). Only seeds with both runs ok count."""
+    keys = _pm10_keys(df)
+    try:
+        pairs = _paired(df, {**keys, "controller.name": "mb1"}, {**keys, "controller.name": "tj"}, "Fig. 7a", 0)
+    except NotInDataset:
+        return {}
     out = {}
-    for name in runs_matching(df, {**keys, "controller.name": "mb1"}):
-        seed = int(df.loc[df["run"] == name, "uncertainty_seed"].iloc[0])
-        try:
-            mb1 = _ok(select_run(df, {**keys, "controller.name": "mb1", "uncertainty.seed": seed}))
-            tj = _ok(select_run(df, {**keys, "controller.name": "tj", "uncertainty.seed": seed}))
-        except NotInDataset:
-            continue
+    for seed, (mb1, tj) in pairs.items():
         p1, pt = _peaks_by_phase(mb1), _peaks_by_phase(tj)
         out[seed] = {**{ph: pt[ph] / p1[ph] for ph in p1}, **{f"mb1_{ph}_m": p1[ph] for ph in p1},
                      **{f"tj_{ph}_m": pt[ph] for ph in pt}}
     return dict(sorted(out.items()))
 
 
-def _quartiles(x):
-    q1, med, q3 = np.nanpercentile(np.asarray(x, float), [25, 50, 75])
-    return float(q1), float(med), float(q3)
+def _fig7_pairs(df):
+    keys = _pm10_keys(df)
+    return _paired(df, {**keys, "controller.name": "mb1"}, {**keys, "controller.name": "tj"}, "Fig. 7")
 
 
 def _pm7_ee_ratio(df, extras):
@@ -111,122 +178,157 @@ def _pm7_ee_ratio(df, extras):
         raise NotInDataset(f"Fig. 7a: {len(by_seed)} seeds with both MB1 and TJ ok at 10 %, need {FIG7_MIN_SEEDS}")
     m = {"seeds": len(by_seed)}
     for ph in ("whole", "chase", "capture"):
-        q1, med, q3 = _quartiles([r[ph] for r in by_seed.values()])
-        m[f"{ph}_ratio_median"], m[f"{ph}_ratio_q1"], m[f"{ph}_ratio_q3"] = med, q1, q3
-    m["seed0_whole_ratio"] = by_seed.get(0, {}).get("whole")
-    holds = _in(30.0, m["whole_ratio_median"], 50.0)
-    expl = (f"The whole-run ratio holds, but MB1's peak is mostly in the chase (see pm_fig7_mb1_chase_error_small), "
-            f"where the paper has it almost zero; in the capture phase alone the median is "
-            f"{m['capture_ratio_median']:.3g}× (quartiles {m['capture_ratio_q1']:.3g}–{m['capture_ratio_q3']:.3g}), "
-            f"and seed 0 alone gives {m['seed0_whole_ratio'] or float('nan'):.3g}×.")
-    if not holds:
-        expl = (f"The median over {len(by_seed)} seeds is {m['whole_ratio_median']:.3g}× (quartiles "
-                f"{m['whole_ratio_q1']:.3g}–{m['whole_ratio_q3']:.3g}); the ratio is set by MB1's error, which follows "
-                "the model-error draw (P&M say neither which masses they perturbed nor how: ours scales every body "
-                "by U[0.9, 1.1], uncertainty.bodies=all); in the capture phase alone the median is "
-                f"{m['capture_ratio_median']:.3g}×.")
+        _dist(m, f"{ph}_ratio", [r[ph] for r in by_seed.values()])
+    for c in ("mb1", "tj"):
+        for ph in ("whole", "chase", "capture"):
+            m[f"{c}_{ph}_peak_median_m"] = _quartiles([r[f"{c}_{ph}_m"] for r in by_seed.values()])[1]
+    m["tj_peak_in_chase_seeds"] = int(sum(r["tj_chase_m"] >= r["tj_whole_m"] for r in by_seed.values()))
+    m["mb1_peak_in_chase_seeds"] = int(sum(r["mb1_chase_m"] >= r["mb1_whole_m"] for r in by_seed.values()))
+    holds = _about(m["whole_ratio_median"], 40.0)
+    where = (f"TJ's peak falls in the chase in {m['tj_peak_in_chase_seeds']} of {len(by_seed)} seeds, MB1's in "
+             f"{m['mb1_peak_in_chase_seeds']}; in the capture phase alone the median ratio is "
+             f"{m['capture_ratio_median']:.3g}× (quartiles {m['capture_ratio_q1']:.3g}–{m['capture_ratio_q3']:.3g}), "
+             f"in the chase {m['chase_ratio_median']:.3g}×")
+    if holds:
+        return m, holds, f"The median is {m['whole_ratio_median']:.3g}×; {where}."
+    expl = (f"The median over {len(by_seed)} seeds is {m['whole_ratio_median']:.3g}× (quartiles "
+            f"{m['whole_ratio_q1']:.3g}–{m['whole_ratio_q3']:.3g}); {where}. The chase error is measured against "
+            "the home posture on the spacecraft's desired pose (what Fig. 7a's chase implies), so it is the "
+            "spacecraft's tracking error: TJ, with no model and no feedforward, lets the spacecraft lag its plan "
+            "by about m a / kp (69 kg · 0.28 m/s² / 100 N/m ≈ 0.2 m) while the thrusters accelerate it, MB1 "
+            "follows it to its model error.")
     return m, holds, expl
+
+
+def _home_deviation(run, phase="chase"):
+    """rad: the largest |theta - theta(0)| of any joint of a capturing arm in ``phase`` (the arms start at home)."""
+    robot = robot_for(run)
+    arms = [a for a in robot.description.appendages if len(a.links) >= 2]
+    cols = [f"q_{link.joint}" for a in arms for link in a.links]
+    q = np.stack([_arr(run, c) for c in cols], axis=1)
+    sel = run["phase"].to_numpy() == phase
+    return float(np.max(np.abs(q[sel] - q[0]))) if sel.any() else np.nan
 
 
 def _pm7_mb1_chase(df, extras):
     by_seed = fig7_seed_ratios(df)
     if len(by_seed) < FIG7_MIN_SEEDS:
         raise NotInDataset(f"Fig. 7a: {len(by_seed)} seeds with both MB1 and TJ ok at 10 %, need {FIG7_MIN_SEEDS}")
-    rel = [r["mb1_chase_m"] / r["mb1_capture_m"] for r in by_seed.values()]
-    q1, med, q3 = _quartiles(rel)
-    m = {"seeds": len(by_seed), "mb1_chase_over_capture_median": med, "q1": q1, "q3": q3,
-         "mb1_chase_peak_median_m": _quartiles([r["mb1_chase_m"] for r in by_seed.values()])[1],
-         "mb1_capture_peak_median_m": _quartiles([r["mb1_capture_m"] for r in by_seed.values()])[1]}
+    m = {"seeds": len(by_seed)}
+    med = _dist(m, "mb1_chase_over_capture", [r["mb1_chase_m"] / r["mb1_capture_m"] for r in by_seed.values()])
+    m["mb1_chase_peak_median_m"] = _quartiles([r["mb1_chase_m"] for r in by_seed.values()])[1]
+    m["mb1_capture_peak_median_m"] = _quartiles([r["mb1_capture_m"] for r in by_seed.values()])[1]
+    mb1_runs = _by_seed(df, {**_pm10_keys(df), "controller.name": "mb1"}, "Fig. 7a", FIG7_MIN_SEEDS)
+    m["arm_joints_max_deviation_from_home_in_chase_rad"] = max(_home_deviation(r) for r in mb1_runs.values())
     holds = med <= 0.1
     return m, holds, None if holds else (
-        "With the model's masses perturbed MB1's feedback linearization is inexact during the chase too: the "
-        "thrusters accelerate the spacecraft at up to a1 = 0.2 m/s² and the braked arms' joint-space control, "
-        "computed with wrong masses, lets them deflect, so MB1's chase error is not small against its capture error.")
+        f"The arms stay at home (every arm joint within {m['arm_joints_max_deviation_from_home_in_chase_rad']:.1g} "
+        "rad of it through the chase), so MB1's chase error is its spacecraft's tracking error with the model's "
+        "masses off by up to 10 % (the feedback linearization of Eq. 24 is inexact while the thrusters accelerate "
+        "the spacecraft); the chase is measured against the spacecraft's desired pose, and that error is "
+        f"{med:.2g} of the capture-phase error (median), not almost zero.")
 
 
 def _pm7_thrusters(df, extras):
-    mb1, tj = _fig7(df)
-    f_mb1, f_tj = thrust_magnitude(mb1), thrust_magnitude(tj)
-    ratio = float(np.nanmax(f_tj) / np.nanmax(f_mb1))
-    m = {"tj_peak_N": float(np.nanmax(f_tj)), "mb1_peak_N": float(np.nanmax(f_mb1)), "peak_ratio": ratio,
-         "effort_ratio": _trapz(f_tj, _arr(tj, "t")) / _trapz(f_mb1, _arr(mb1, "t"))}
-    holds = _in(0.8, ratio, 1.25) and _in(0.8, m["effort_ratio"], 1.25)
+    peak, effort = [], []
+    pairs = _fig7_pairs(df)
+    for mb1, tj in pairs.values():
+        f_mb1, f_tj = thrust_magnitude(mb1), thrust_magnitude(tj)
+        peak.append(float(np.nanmax(f_tj) / np.nanmax(f_mb1)))
+        effort.append(_trapz(f_tj, _arr(tj, "t")) / _trapz(f_mb1, _arr(mb1, "t")))
+    m = {"seeds": len(pairs)}
+    p, e = _dist(m, "peak_ratio", peak), _dist(m, "effort_ratio", effort)
+    holds = _in(0.8, p, 1.25) and _in(0.8, e, 1.25)
     return m, holds, None if holds else ("The force peaks are set by the planner's acceleration a1 and the 20 N "
                                          "thruster limit, so a difference means one controller saturates longer; "
                                          "see Fig. 7(b).")
 
 
+def _joint_peak(run):
+    app = first_appendage(run)
+    return float(np.nanmax(np.abs(np.stack([_arr(run, f"u_{link.joint}") for link in app.links]))))
+
+
 def _pm7_torques(df, extras):
-    mb1, tj = _fig7(df)
-    cols = ["u_arm1_joint1", "u_arm1_joint2"]
-    p_mb1 = float(np.nanmax(np.abs(np.stack([_arr(mb1, c) for c in cols]))))
-    p_tj = float(np.nanmax(np.abs(np.stack([_arr(tj, c) for c in cols]))))
-    holds = p_mb1 < p_tj
-    return ({"mb1_peak_Nm": p_mb1, "tj_peak_Nm": p_tj, "ratio_mb1_over_tj": p_mb1 / p_tj}, holds,
-            None if holds else "TJ's torques are the response of its (heuristic) springs and dampers to the error; "
-            "with our smaller TJ/MB1 error ratio they need not exceed MB1's model-based torques.")
+    pairs = _fig7_pairs(df)
+    ratios = [_joint_peak(mb1) / _joint_peak(tj) for mb1, tj in pairs.values()]
+    m = {"seeds": len(pairs), "seeds_mb1_lower": int(sum(r < 1.0 for r in ratios))}
+    med = _dist(m, "ratio_mb1_over_tj", ratios)
+    holds = med < 1.0
+    return m, holds, None if holds else (
+        f"MB1's peak torque on the first manipulator is below TJ's in {m['seeds_mb1_lower']} of {len(pairs)} seeds: "
+        "TJ's torques are the response of its (heuristic) springs and dampers to the error and need not exceed "
+        "MB1's model-based torques.")
 
 
 def _pm7_vanish(df, extras):
-    m, ok = {}, True
-    for c, run in zip(("mb1", "tj"), _fig7(df)):
-        e = _arr(run, "ee_pos_err_arm1_ee")
-        m[f"{c}_peak_m"], m[f"{c}_final_m"] = float(np.nanmax(e)), float(e[-1])
-        m[f"{c}_t_end_s"] = float(run["t"].iloc[-1])
-        ok &= bool(e[-1] < 0.01 * np.nanmax(e))
+    pairs = _fig7_pairs(df)
+    m, ok = {"seeds": len(pairs)}, True
+    for k, c in enumerate(("mb1", "tj")):
+        rel = []
+        for runs in pairs.values():
+            e = _arr(runs[k], f"ee_pos_err_{_first_ee(runs[k])}")
+            rel.append(float(e[-1] / np.nanmax(e)))
+        m[f"{c}_final_over_peak_max"] = float(np.max(rel))
+        m[f"{c}_t_end_s"] = float(pairs[next(iter(pairs))][k]["t"].iloc[-1])
+        ok &= bool(m[f"{c}_final_over_peak_max"] < 0.01)
     return m, ok, None if ok else ("The run ends before the errors have decayed (t_end_s); the paper's runs "
                                    "continue after the grasp at t_f = 15 s.")
 
 
 def _pm_mb1_mb2(df, extras):
-    mb1 = _pm(df, "MB1 vs MB2", **{"controller.name": "mb1"})
-    mb2 = _pm(df, "MB1 vs MB2", **{"controller.name": "mb2"})
-    n = min(len(mb1), len(mb2))
-    e1, e2 = _arr(mb1, "ee_pos_err_arm1_ee")[:n], _arr(mb2, "ee_pos_err_arm1_ee")[:n]
-    a1, a2 = _arr(mb1, "sc_att_err")[:n], _arr(mb2, "sc_att_err")[:n]
-    diff = float(np.nanmax(np.abs(e1 - e2)))
-    rel = diff / float(np.nanmax(e1))
-    m = {"max_abs_difference_m": diff, "relative_to_mb1_peak": rel,
-         "max_attitude_difference_rad": float(np.nanmax(np.abs(a1 - a2))),
-         "mb1_peak_attitude_error_rad": float(np.nanmax(a1))}
-    holds = 0.0 < diff and rel <= 0.01
-    expl = None
-    if diff == 0.0:
-        expl = "The two runs are identical: MB2 did not run its own law (Eq. 29-37)."
+    keys = _pm10_keys(df)
+    pairs = _paired(df, {**keys, "controller.name": "mb1"}, {**keys, "controller.name": "mb2"}, "MB1 vs MB2")
+    rel, diffs, att = [], [], []
+    for mb1, mb2 in pairs.values():
+        n = min(len(mb1), len(mb2))
+        col = f"ee_pos_err_{_first_ee(mb1)}"
+        e1, e2 = _arr(mb1, col)[:n], _arr(mb2, col)[:n]
+        diffs.append(float(np.nanmax(np.abs(e1 - e2))))
+        rel.append(diffs[-1] / float(np.nanmax(e1)))
+        att.append(float(np.nanmax(_arr(mb1, "sc_att_err"))))
+    m = {"seeds": len(pairs), "max_abs_difference_m": max(diffs), "min_abs_difference_m": min(diffs),
+         "relative_to_mb1_peak_max": max(rel), "mb1_peak_attitude_error_rad_max": max(att)}
+    holds = min(diffs) > 0.0 and max(rel) <= 0.01
+    if min(diffs) == 0.0:
+        expl = "In some seed the two runs are identical: MB2 did not run its own law (Eq. 29-37)."
     elif holds:
-        expl = (f"Identical to {rel:.1g} of MB1's peak: Eq. (37) about z differs from Eq. (26) only by "
-                "2 tan(e/2) − e ≈ e³/12 and ω_e²/4, negligible at this run's attitude errors "
-                f"(≤ {m['mb1_peak_attitude_error_rad']:.2g} rad).")
+        expl = (f"Identical to {max(rel):.1g} of MB1's peak in every seed: Eq. (37) about z differs from Eq. (26) "
+                "only by 2 tan(e/2) − e ≈ e³/12 and ω_e²/4, negligible at these attitude errors "
+                f"(≤ {m['mb1_peak_attitude_error_rad_max']:.2g} rad).")
     else:
-        expl = (f"The arm-1 error histories differ by {rel:.2g} of MB1's peak, more than the 1 % of “almost "
-                "identical”: at attitude errors this large Eq. (37)'s 2 tan(e/2) and ω_e²/4 depart from Eq. (26) "
-                f"(peak attitude error {m['mb1_peak_attitude_error_rad']:.2g} rad).")
+        expl = (f"The first end effector's error histories differ by up to {max(rel):.2g} of MB1's peak, more than "
+                "the 1 % of “almost identical”: at attitude errors this large Eq. (37)'s 2 tan(e/2) and ω_e²/4 "
+                f"depart from Eq. (26) (peak attitude error {m['mb1_peak_attitude_error_rad_max']:.2g} rad).")
     return m, holds, expl
 
 
-# ----------------------------------------------------------------------------- P&M Fig. 5, 6
 def _pm5_grasp(df, extras):
-    peaks = []
-    for g in (0.0, 5.0):
-        run = _pm(df, "Fig. 5", **{"controller.name": "mb1", "planner.grasp_misalignment_deg": g})
-        t = _arr(run, "t")
-        w = (t > 11.0) & (t < 15.0)
-        if not w.any():
-            raise NotInDataset(f"Fig. 5: run {run.attrs['run']} has no samples in 11 < t < 15 s")
-        peaks.append(float(np.nanmax(np.abs(_arr(run, "u_n_z")[w]))))
-    ratio = peaks[0] / peaks[1]
-    expl = None
-    if not _in(0.4, ratio, 0.6):
-        expl = ("The paper gives neither its grasp points nor the standoff (ours: planner.grasp_half_width, "
-                "planner.standoff), and the capture torque is the reaction to the arms' motion toward those points, "
-                "so the size of the misalignment's effect depends on them.")
-    return ({"symmetric_peak_Nm": peaks[0], "misaligned_5deg_peak_Nm": peaks[1], "ratio": ratio},
-            _in(0.3, ratio, 0.7), expl)
+    keys = {**_pm10_keys(df), "controller.name": "mb1"}
+    pairs = _paired(df, keys, {**keys, "planner.grasp_misalignment_deg": 5.0}, "Fig. 5")
+    ratios, sym, mis = [], [], []
+    for runs in pairs.values():
+        peaks = []
+        for run in runs:
+            t = _arr(run, "t")
+            w = (t > 11.0) & (t < 15.0)
+            if not w.any():
+                raise NotInDataset(f"Fig. 5: run {run.attrs['run']} has no samples in 11 < t < 15 s")
+            peaks.append(float(np.nanmax(np.abs(_arr(run, "u_n_z")[w]))))
+        sym.append(peaks[0]); mis.append(peaks[1]); ratios.append(peaks[0] / peaks[1])
+    m = {"seeds": len(pairs), "symmetric_peak_median_Nm": _quartiles(sym)[1],
+         "misaligned_5deg_peak_median_Nm": _quartiles(mis)[1]}
+    med = _dist(m, "ratio", ratios)
+    holds = _about(med, 0.5)
+    return m, holds, None if holds else (
+        f"The median ratio is {med:.2g}: the paper gives neither its grasp points nor the standoff (ours: "
+        "planner.grasp_half_width, planner.standoff), and the capture torque is the reaction to the arms' motion "
+        "toward those points, so the size of the misalignment's effect depends on them.")
 
 
-def _pm6_runs(df):
-    return [(tag, _pm(df, "Fig. 6", **{"controller.name": "mb1", "planner.decel_ratio": r}))
-            for tag, r in (("a2_0.2a1", 0.2), ("a2_a1", 1.0))]
+def _pm6_pairs(df):
+    keys = {**_pm10_keys(df), "controller.name": "mb1"}
+    return _paired(df, keys, {**keys, "planner.decel_ratio": 1.0}, "Fig. 6")
 
 
 def _pm6_peak(run, values):
@@ -237,39 +339,55 @@ def _pm6_peak(run, values):
     return float(np.nanmax(np.abs(values[w])))
 
 
+def _pm6_lower(df, values, unit):
+    pairs = _pm6_pairs(df)
+    lo = [_pm6_peak(runs[0], values(runs[0])) for runs in pairs.values()]
+    hi = [_pm6_peak(runs[1], values(runs[1])) for runs in pairs.values()]
+    m = {"seeds": len(pairs), f"a2_0.2a1_peak_median_{unit}": _quartiles(lo)[1],
+         f"a2_a1_peak_median_{unit}": _quartiles(hi)[1], "seeds_lower": int(sum(a < b for a, b in zip(lo, hi)))}
+    med = _dist(m, "ratio", [a / b for a, b in zip(lo, hi)])
+    return m, med < 1.0
+
+
 def _pm6_thrusters(df, extras):
-    p = {tag: _pm6_peak(run, thrust_magnitude(run)) for tag, run in _pm6_runs(df)}
-    holds = p["a2_0.2a1"] < p["a2_a1"]
-    return ({"a2_0.2a1_peak_N": p["a2_0.2a1"], "a2_a1_peak_N": p["a2_a1"], "ratio": p["a2_0.2a1"] / p["a2_a1"]},
-            holds, None if holds else "The deceleration segment is where the two plans differ; when the feedback "
-            "on a disturbance sets the peak there instead, the planned deceleration does not show.")
+    m, holds = _pm6_lower(df, thrust_magnitude, "N")
+    return m, holds, None if holds else ("The deceleration segment is where the two plans differ; when the "
+                                         "feedback on a disturbance sets the peak there instead, the planned "
+                                         "deceleration does not show.")
 
 
 def _pm6_torque(df, extras):
-    p = {tag: _pm6_peak(run, _arr(run, "u_n_z")) for tag, run in _pm6_runs(df)}
-    holds = p["a2_0.2a1"] < p["a2_a1"]
-    return ({"a2_0.2a1_peak_Nm": p["a2_0.2a1"], "a2_a1_peak_Nm": p["a2_a1"], "ratio": p["a2_0.2a1"] / p["a2_a1"]},
-            holds, None if holds else "In our plan the rotation and the arms' motion overlap differently, so the "
-            "coupling torque need not add up as in the paper.")
+    m, holds = _pm6_lower(df, lambda run: _arr(run, "u_n_z"), "Nm")
+    return m, holds, None if holds else ("In our plan the rotation and the arms' motion overlap differently, so "
+                                         "the coupling torque need not add up as in the paper.")
 
 
 def _pm6_ee(df, extras):
-    m = {}
-    for tag, run in _pm6_runs(df):
-        cap = run["phase"].to_numpy() == "capture"
-        if not cap.any():
-            raise NotInDataset(f"Fig. 6: run {run.attrs['run']} never reaches the capture phase")
-        m[f"{tag}_capture_peak_arm1_m"] = float(np.nanmax(_arr(run, "ee_pos_err_arm1_ee")[cap]))
-        m[f"{tag}_capture_start_s"] = capture_start(run)
-    ratio = m["a2_0.2a1_capture_peak_arm1_m"] / m["a2_a1_capture_peak_arm1_m"]
-    m["ratio_arm1"] = ratio
-    holds = _in(0.35, ratio, 0.65)
-    expl = None
-    if not holds:
-        expl = (f"For the first end effector (Fig. 6c's caption) the reduction is {1 - ratio:.0%}, not ≈ 50 %: the "
-                "capture duration behind the claim (capture_start_s) follows from our reach test and standoff, "
-                "which the paper does not give, and the error also depends on the model-error draw (seed 0).")
-    return m, holds, expl
+    pairs = _pm6_pairs(df)
+    m = {"seeds": len(pairs)}
+    first = _first_ee(next(iter(pairs.values()))[0])
+    ees = [first] + [ee for ee in ("arm1_ee", "arm2_ee") if ee != first]
+    for ee in ees:
+        ratios = []
+        for lo, hi in pairs.values():
+            peaks = []
+            for run in (lo, hi):
+                cap = run["phase"].to_numpy() == "capture"
+                if not cap.any():
+                    raise NotInDataset(f"Fig. 6: run {run.attrs['run']} never reaches the capture phase")
+                peaks.append(float(np.nanmax(_arr(run, f"ee_pos_err_{ee}")[cap])))
+            ratios.append(peaks[0] / peaks[1])
+        _dist(m, f"ratio_{ee}", ratios)
+    m["first_end_effector"] = first
+    m["a2_0.2a1_capture_start_s"] = capture_start(next(iter(pairs.values()))[0])
+    m["a2_a1_capture_start_s"] = capture_start(next(iter(pairs.values()))[1])
+    med = m[f"ratio_{first}_median"]
+    holds = _about(med, 0.5)
+    return m, holds, None if holds else (
+        f"For the first end effector ({first}: the manipulator that starts at θ^(1) = (45°, 90°), §IV.2) the "
+        f"median reduction is {1 - med:.0%}, not ≈ 50 % (the other arm's: "
+        f"{1 - m[f'ratio_{ees[1]}_median']:.0%}): the capture duration behind the claim (capture_start_s) follows "
+        "from our reach test and standoff, which the paper does not give.")
 
 
 # ----------------------------------------------------------------------------- P&M Fig. 2, Table I, MC
@@ -421,16 +539,17 @@ def _pm_spatial_exact(df, extras):
 
 
 def _pm_spatial_tj_vs_mb1(df, extras):
-    p = {}
-    for c in ("mb1", "tj"):
-        run = _spatial_runs(df, c, 0.1)
-        p[c] = float(np.nanmax(_arr(run, "ee_pos_err_arm1_ee")))
-    ratio = p["tj"] / p["mb1"]
-    m = {"mb1_peak_m": p["mb1"], "tj_peak_m": p["tj"], "ratio": ratio}
-    holds = _in(30.0, ratio, 50.0)
+    keys = {"scenario.name": "pm_spatial_capture", "uncertainty.level": 0.1}
+    pairs = _paired(df, {**keys, "controller.name": "mb1"}, {**keys, "controller.name": "tj"}, "pm_spatial_capture")
+    p1 = [float(np.nanmax(_arr(mb1, "ee_pos_err_arm1_ee"))) for mb1, _ in pairs.values()]
+    pt = [float(np.nanmax(_arr(tj, "ee_pos_err_arm1_ee"))) for _, tj in pairs.values()]
+    m = {"seeds": len(pairs), "mb1_peak_median_m": _quartiles(p1)[1], "tj_peak_median_m": _quartiles(pt)[1]}
+    med = _dist(m, "ratio", [b / a for a, b in zip(p1, pt)])
+    holds = _about(med, 40.0)
     return m, holds, None if holds else (
-        f"In 3-D TJ's error is {ratio:.3g}× MB1's (seed 0): the same mechanism as Fig. 7a (MB1's error follows "
-        "the model-error draw) with our out-of-plane gains and target, which the paper does not give.")
+        f"In 3-D TJ's error is {med:.3g}× MB1's (median over {len(pairs)} seeds, quartiles {m['ratio_q1']:.3g}–"
+        f"{m['ratio_q3']:.3g}): MB1's error follows the model-error draw, and our out-of-plane gains and target are "
+        "not the paper's (it shows the planar robot only).")
 
 
 # ----------------------------------------------------------------------------- U&Y
@@ -570,51 +689,63 @@ def _uy_jstar(df, extras):
 CLAIMS: tuple[Claim, ...] = (
     Claim("pm_fig7_ee_error_ratio", "P&M", "With 10 % model error, TJ's peak end-effector error is about 40 times "
           "MB1's (Fig. 7a).", "“the errors occurring with TJ are about forty times larger than the errors with MB1”",
-          f"Rule: holds if the median over ≥ {FIG7_MIN_SEEDS} seeds of TJ / MB1 peak arm-1 EE error over the whole run "
-          "is 40 ± 25 % (“about”: 30 ≤ median ≤ 50); chase- and capture-phase ratios and quartiles are reported. Runs: "
-          "pm_capture, uncertainty.level 0.1, every body perturbed (uncertainty.bodies=all), nominal planner.",
+          f"Rule: holds if the median over ≥ {FIG7_MIN_SEEDS} seeds of TJ / MB1, each controller's maximum over the run "
+          "of the first end effector's error (the manipulator starting at θ^(1) = (45°, 90°), §IV.2), is 40 ± 25 % "
+          "(“about forty”: 30 ≤ median ≤ 50, half-way to the round numbers either side); quartiles and the chase- "
+          "and capture-phase ratios are reported. The chase error is against the home posture on the spacecraft's "
+          "desired pose; the arms are locked at home by the brake (scenario.brake). Runs: pm_capture, "
+          "uncertainty.level 0.1, every body perturbed (uncertainty.bodies=all), nominal planner.",
           _pm7_ee_ratio),
     Claim("pm_fig7_mb1_chase_error_small", "P&M", "During the chase MB1's end-effector error is almost zero, the "
           "manipulators being kept at home; errors appear in the capture (Fig. 7a).",
           "“During the chase phase, this error is almost zero for MB1”",
-          "Rule: holds if the median over seeds of MB1's chase-phase peak over its capture-phase peak is ≤ 0.1 "
-          "(“almost zero” against the capture error). Same runs as Fig. 7a.", _pm7_mb1_chase),
+          "Rule: holds if the median over seeds of MB1's chase-phase peak over its capture-phase peak (first end "
+          "effector) is ≤ 0.1 (“almost zero” against the capture error); the arms' largest joint deviation from home "
+          "in the chase is reported. Same runs as Fig. 7a.", _pm7_mb1_chase),
     Claim("pm_fig7_thrusters_same", "P&M", "The spacecraft thruster forces are about the same for MB1 and TJ "
           "(Fig. 7b).", "“the required forces are about the same for both algorithms”",
           "Rule: holds if TJ / MB1 is within 0.8 ... 1.25 (“about the same”: ±20 %) for both the peak thrust "
-          "magnitude hypot(f_x, f_y) and the effort ∫|f| dt. Seed 0.", _pm7_thrusters),
+          f"magnitude hypot(f_x, f_y) and the effort ∫|f| dt, each the median over ≥ {CLAIM_MIN_SEEDS} seeds (quartiles "
+          "reported). Same runs as Fig. 7a.", _pm7_thrusters),
     Claim("pm_fig7_joint_torques_lower", "P&M", "The required joint torques are lower with MB1 than with TJ "
           "(Fig. 7c).", "“The required joint torques are lower in MB1”",
-          "Rule: holds if MB1's peak |torque| over the two joints of manipulator 1 is below TJ's. Seed 0.",
+          "Rule: holds if the median over ≥ 10 seeds of MB1 / TJ peak |torque| over the joints of the first "
+          "manipulator (θ^(1) = (45°, 90°) at home) is below 1; quartiles and the seeds where MB1's is lower are "
+          "reported. Same runs as Fig. 7a.",
           _pm7_torques),
     Claim("pm_fig7_errors_vanish", "P&M", "The tracking errors decrease with time and eventually vanish, for MB1 and "
           "TJ (Fig. 7a).", "“These errors decrease with time and eventually vanish, in both MB and TJ algorithms”",
-          "Rule: holds if, for each controller, the arm-1 EE error at the last sample is below 1 % of its peak.",
+          "Rule: holds if, for each controller and every seed (≥ 10), the first end effector's error at the last "
+          "sample is below 1 % of its peak.",
           _pm7_vanish),
     Claim("pm_mb1_mb2_identical", "P&M", "On the planar robot the two model-based laws MB1 and MB2 (Eq. 29-37, "
           "Euler parameters about z) yield almost identical results (§IV.2).",
           "“the two model-based control algorithms (MB1, MB2) yield almost identical results”",
           "Rule: holds if the arm-1 EE error histories differ (by more than 0: MB2 runs its own law) by at most 1 % of "
-          "MB1's peak (“almost identical”). 10 % model error, seed 0.", _pm_mb1_mb2),
+          "MB1's peak (“almost identical”) in every seed (≥ 10). 10 % model error.", _pm_mb1_mb2),
     Claim("pm_fig5_symmetric_grasp", "P&M", "During capture (11 < t < 15 s) the spacecraft torque peak with a "
           "symmetric grasp is almost half of that with a 5° misalignment (Fig. 5).",
           "“the torque peak for symmetric grasp is almost half of the one for non-symmetric grasp”",
-          "Rule: holds if peak |n_z| in 11 < t < 15 s, symmetric / 5° misaligned, is 0.5 ± 0.2 "
-          "(0.3 ≤ ratio ≤ 0.7). MB1, 10 % model error, seed 0, a2 = 0.2 a1.", _pm5_grasp),
+          "Rule: holds if the median over ≥ 10 seeds of peak |n_z| in 11 < t < 15 s, symmetric / 5° misaligned, is "
+          "0.5 ± 25 % (“almost half”, the tolerance of every “about”: 0.375 ≤ median ≤ 0.625; quartiles reported). "
+          "MB1, 10 % model error, a2 = 0.2 a1.", _pm5_grasp),
     Claim("pm_fig6_lower_thrust", "P&M", "a2 = 0.2 a1 results in lower thruster forces before the grasp than "
           "a2 = a1 (Fig. 6a).", "“the former results in lower thruster forces before the grasp”",
           f"Rule: holds if the peak |f| = hypot(f_x, f_y) for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s (after the acceleration "
           "segment, the same for both since a1 is, up to the grasp at t_f) is lower with a2 = 0.2 a1. MB1, 10 % "
-          "model error, seed 0.", _pm6_thrusters),
+          "model error; the median over ≥ 10 seeds of the ratio below 1.", _pm6_thrusters),
     Claim("pm_fig6_lower_torque", "P&M", "a2 = 0.2 a1 also requires a lower torque on the spacecraft (Fig. 6b).",
           "“also requires lower torque on the spacecraft”",
-          f"Rule: holds if the peak |n_z| for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s is lower with a2 = 0.2 a1.",
+          f"Rule: holds if the peak |n_z| for {_PM6_LO:g} ≤ t ≤ {_PM6_HI:g} s is lower with a2 = 0.2 a1 (median over "
+          "≥ 10 seeds of the ratio below 1).",
           _pm6_torque),
     Claim("pm_fig6_less_ee_error", "P&M", "a2 = 0.2 a1 reduces the first end effector's tracking error almost 50 % "
           "with respect to a2 = a1 (Fig. 6c, “First end-effector positioning error”).",
           "“tracking errors are reduced almost 50% with respect to the ones of a2 = a1”",
-          "Rule: holds if the capture-phase peak of ee_pos_err_arm1_ee, a2 = 0.2 a1 over a2 = a1, is 0.5 ± 0.15 "
-          "(“almost 50 %”). MB1, 10 % model error, seed 0.", _pm6_ee),
+          "Rule: holds if the median over ≥ 10 seeds of the first end effector's capture-phase peak error, a2 = 0.2 a1 "
+          "over a2 = a1, is 0.5 ± 25 % (“almost 50 %”: 0.375 … 0.625). First: the manipulator that starts at "
+          "θ^(1) = (45°, 90°) -- Eq. (38) orders q by manipulator and §IV.2's q(0) gives manipulator 1 those angles "
+          "(arm1 of pm_planar_3arm); both arms' ratios are reported. MB1, 10 % model error.", _pm6_ee),
     Claim("pm_fig2_singularity", "P&M", "Passing through the Euler-angle singularity MB1 fails computationally, "
           "while MB2 (Euler parameters) tracks (Fig. 2; pm_spatial_2arm, arms and antenna active).",
           "“if it passes through them, the control algorithm fails computationally” / MB2 “overcomes these "
@@ -651,8 +782,8 @@ CLAIMS: tuple[Claim, ...] = (
           "model).", _pm_spatial_exact),
     Claim("pm_spatial_tj_vs_mb1", "P&M", "In 3-D too, with 10 % model error TJ's peak end-effector error is about "
           "40 times MB1's.", "“about forty times larger” (shown in the paper for the planar robot)",
-          "Rule: holds if TJ / MB1 peak arm-1 EE error on pm_spatial_capture (10 % model error, seed 0) is "
-          "30 … 50.", _pm_spatial_tj_vs_mb1),
+          "Rule: holds if the median over ≥ 10 seeds of TJ / MB1 peak arm-1 EE error on pm_spatial_capture (10 % model "
+          "error) is 40 ± 25 % (30 … 50, as Fig. 7a); quartiles reported.", _pm_spatial_tj_vs_mb1),
     Claim("uy_a1_attitude_change", "U&Y", "In the deployment (A1) the reaction on the satellite attitude is too "
           "serious to be neglected (Fig. 3c).", "“too serious to be neglected”",
           "Rule: holds if the satellite's rotation from its initial attitude reaches 1° or more (a satellite's "
