@@ -50,6 +50,7 @@ def _pm_capture_run(name, ctrl, seed, level=0.1, err_scale=1.0, **extra_keys):
             "u_n_z": np.where((T > 11.0) & (T < 15.0), 0.5, 0.1), "sc_att_err": 1e-5 * np.ones_like(T)}
     for j in PM_JOINTS:
         cols[f"u_{j}"] = np.full_like(T, 0.5 if mb else 0.8) * np.sin(T)
+        cols[f"q_{j}"] = np.full_like(T, 0.7) + np.where(T < T_CAP, 1e-8, 0.1) * np.sin(T)   # held in the chase
     keys = {**PM_KEYS, "uncertainty.level": level, "uncertainty.seed": seed, "controller.name": ctrl, **extra_keys}
     return _run(name, keys, cols)
 
@@ -59,21 +60,24 @@ def _baseline():
     for seed in range(20):
         for ctrl in ("mb1", "tj"):
             runs.append(_pm_capture_run(f"pm/{ctrl}/{seed}", ctrl, seed))
-    mb2 = _pm_capture_run("pm/mb2/0", "mb2", 0)
-    mb2["ee_pos_err_arm1_ee"] *= 1.0 + 1e-6   # its own law: close, not identical
-    runs.append(mb2)
+    for seed in range(10):   # the claims of Fig. 5-7 judge >= 10 seeds
+        mb2 = _pm_capture_run(f"pm/mb2/{seed}", "mb2", seed)
+        mb2["ee_pos_err_arm1_ee"] *= 1.0 + 1e-6   # its own law: close, not identical
+        runs.append(mb2)
     for ctrl, scale in (("mb1", 0.1), ("tj", 1.0)):          # Monte-Carlo levels 0 and 0.2
         runs.append(_pm_capture_run(f"pm/{ctrl}/l0", ctrl, 0, level=0.0, err_scale=scale))
     runs.append(_pm_capture_run("pm/mb1/l2", "mb1", 0, level=0.2, err_scale=30.0))
     runs.append(_pm_capture_run("pm/tj/l2", "tj", 0, level=0.2))
-    fig5 = _pm_capture_run("pm/fig5", "mb1", 0, **{"planner.grasp_misalignment_deg": 5.0})
-    fig5["u_n_z"] *= 2.0
-    runs.append(fig5)
-    fig6 = _pm_capture_run("pm/fig6", "mb1", 0, **{"planner.decel_ratio": 1.0})
-    fig6["u_f_x"] = np.where(T < 5.0, 20.0, np.where(T < 12.0, 0.0, -20.0))
-    fig6["u_n_z"] *= 2.0
-    fig6["ee_pos_err_arm1_ee"] *= 2.0
-    runs.append(fig6)
+    for seed in range(10):
+        fig5 = _pm_capture_run(f"pm/fig5/{seed}", "mb1", seed, **{"planner.grasp_misalignment_deg": 5.0})
+        fig5["u_n_z"] *= 2.0
+        runs.append(fig5)
+        fig6 = _pm_capture_run(f"pm/fig6/{seed}", "mb1", seed, **{"planner.decel_ratio": 1.0})
+        fig6["u_f_x"] = np.where(T < 5.0, 20.0, np.where(T < 12.0, 0.0, -20.0))
+        fig6["u_n_z"] *= 2.0
+        fig6["ee_pos_err_arm1_ee"] *= 2.0
+        fig6["ee_pos_err_arm2_ee"] *= 2.0
+        runs.append(fig6)
     # Fig. 2: MB1 stops at S0 at 4.74 s with its error grown, MB2 tracks to 105 deg
     t1 = T[T <= 4.74]
     sing = {"scenario.name": "pm_3d_singularity", "robot.name": "pm_spatial_2arm"}
@@ -88,11 +92,14 @@ def _baseline():
                       "beta": np.radians(75 + 30 * np.minimum(t2, 9.5) / 9.5), "S0_cond": np.ones_like(t2)}))
     # pm_spatial_capture
     sp = {"scenario.name": "pm_spatial_capture", "robot.name": "pm_spatial_2arm"}
-    for ctrl, level, peak in (("mb1", 0.0, 5e-5), ("mb2", 0.0, 5e-5), ("mb1", 0.1, 1e-4), ("tj", 0.1, 4e-3)):
+    for ctrl, level, peak, seeds in (("mb1", 0.0, 5e-5, 1), ("mb2", 0.0, 5e-5, 1), ("mb1", 0.1, 1e-4, 10),
+                                     ("tj", 0.1, 4e-3, 10)):
         e = _bump(T, T_CAP, 1.0, peak, 1e-8)
-        runs.append(_run(f"sp/{ctrl}/{level}", {**sp, "controller.name": ctrl, "uncertainty.level": level},
-                         {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"), "ee_pos_err_arm1_ee": e,
-                          "ee_pos_err_arm2_ee": e}))
+        for seed in range(seeds):
+            runs.append(_run(f"sp/{ctrl}/{level}/{seed}", {**sp, "controller.name": ctrl, "uncertainty.level": level,
+                                                           "uncertainty.seed": seed},
+                             {"t": T, "phase": np.where(T < T_CAP, "chase", "capture"), "ee_pos_err_arm1_ee": e,
+                              "ee_pos_err_arm2_ee": e}))
     # U&Y
     uy = {"robot.name": "uy_3dof"}
     ramp = np.minimum(T / 10.0, 1.0)
@@ -158,15 +165,32 @@ def _set(col, value, **keys):
     return f
 
 
+def _each_run(doctor, **keys):
+    """``doctor(run=name)`` applied to every run matching ``keys``: a claim judged on the median over
+    seeds must see the violation in every seed (one doctored seed barely moves a median)."""
+    def f(df, extras):
+        for name in sorted(df.loc[_rows(df, **keys), "run"].unique()):
+            doctor(run=name)(df, extras)
+    return f
+
+
+_PM_TJ10 = dict(scenario__name="pm_capture", controller__name="tj", uncertainty__level=0.1,
+                planner__decel_ratio=0.2, planner__grasp_misalignment_deg=0.0)
+_PM_MB1_10 = {**_PM_TJ10, "controller__name": "mb1"}
+_FIG5 = dict(planner__grasp_misalignment_deg=5.0)
+_FIG6 = dict(planner__decel_ratio=1.0)
+_SP_TJ = dict(scenario__name="pm_spatial_capture", controller__name="tj")
+
+
 def _drop_seeds(df):
     drop = (_rows(df, scenario__name="pm_capture", controller__name="mb1") & (df["uncertainty_seed"] >= 5)
             & (df["uncertainty_level"] == 0.1))
     return df[~drop]
 
 
-def _mb2_is_mb1(df, extras):
-    mb1 = df.loc[_rows(df, run="pm/mb1/0"), "ee_pos_err_arm1_ee"].to_numpy()
-    df.loc[_rows(df, run="pm/mb2/0"), "ee_pos_err_arm1_ee"] = mb1
+def _mb2_is_mb1(df, extras):   # one seed is enough: the rule asks MB2 to differ in every seed
+    mb1 = df.loc[_rows(df, run="pm/mb1/3"), "ee_pos_err_arm1_ee"].to_numpy()
+    df.loc[_rows(df, run="pm/mb2/3"), "ee_pos_err_arm1_ee"] = mb1
 
 
 def _mb1_sing_ok(df, extras):
@@ -265,32 +289,32 @@ _SCALES = (1.0, 10.0, 100.0, 1000.0)
 # and, as far as the data allow, no other}. Each must make the claim not hold: a rule that
 # dropped (or widened) any one of its conditions would let that doctoring pass.
 CONDITIONS = {
-    "pm_fig7_ee_error_ratio": {"median >= 30": _scale("ee_pos_err_arm1_ee", 4.0, **_PM_MB1),
-                               "median <= 50": _scale("ee_pos_err_arm1_ee", 0.5, **_PM_MB1)},
+    "pm_fig7_ee_error_ratio": {"median >= 30": _scale("ee_pos_err_arm1_ee", 1.34, **_PM_MB1),
+                               "median <= 50": _scale("ee_pos_err_arm1_ee", 0.79, **_PM_MB1)},
     "pm_fig7_mb1_chase_error_small": {"chase/capture <= 0.1": lambda df, ex: df.__setitem__(
         "ee_pos_err_arm1_ee", np.where(_rows(df, **_PM_MB1) & (df["phase"] == "chase").to_numpy(), 1e-4,
                                        df["ee_pos_err_arm1_ee"]))},
     "pm_fig7_thrusters_same": {
-        "peak ratio <= 1.25": _at_sample("u_f_x", 30.0, 40, run="pm/tj/0"),   # one sample, t = 2 s: the effort barely moves
-        "peak ratio >= 0.8": _all(_set_where("u_f_x", 14.0, _EARLY, run="pm/tj/0"),
-                                  _set_where("u_f_y", 7.0, _EARLY, run="pm/tj/0"),
-                                  _set_where("u_f_x", -8.0, _LATE, run="pm/tj/0"),
-                                  _set_where("u_f_y", -4.0, _LATE, run="pm/tj/0")),   # the effort kept
-        "effort ratio <= 1.25": _all(_set_where("u_f_x", -15.0, _LATE, run="pm/tj/0"),
-                                     _set_where("u_f_y", -7.5, _LATE, run="pm/tj/0")),   # the peak kept
-        "effort ratio >= 0.8": _all(_set_where("u_f_x", 0.0, _LATE, run="pm/tj/0"),
-                                    _set_where("u_f_y", 0.0, _LATE, run="pm/tj/0"))},
-    "pm_fig7_joint_torques_lower": {"MB1 peak < TJ peak": _scale("u_arm1_joint2", 3.0, run="pm/mb1/0")},
-    "pm_fig7_errors_vanish": {"TJ final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-3, -1, run="pm/tj/0"),
-                              "MB1 final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-5, -1, run="pm/mb1/0")},
+        "peak ratio <= 1.25": _each_run(lambda run: _at_sample("u_f_x", 30.0, 40, run=run), **_PM_TJ10),
+        "peak ratio >= 0.8": _each_run(lambda run: _all(_set_where("u_f_x", 14.0, _EARLY, run=run),
+                                                        _set_where("u_f_y", 7.0, _EARLY, run=run),
+                                                        _set_where("u_f_x", -8.0, _LATE, run=run),
+                                                        _set_where("u_f_y", -4.0, _LATE, run=run)), **_PM_TJ10),
+        "effort ratio <= 1.25": _each_run(lambda run: _all(_set_where("u_f_x", -15.0, _LATE, run=run),
+                                                           _set_where("u_f_y", -7.5, _LATE, run=run)), **_PM_TJ10),
+        "effort ratio >= 0.8": _each_run(lambda run: _all(_set_where("u_f_x", 0.0, _LATE, run=run),
+                                                          _set_where("u_f_y", 0.0, _LATE, run=run)), **_PM_TJ10)},
+    "pm_fig7_joint_torques_lower": {"MB1 peak < TJ peak (median)": _scale("u_arm1_joint2", 3.0, **_PM_MB1_10)},
+    "pm_fig7_errors_vanish": {"TJ final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-3, -1, run="pm/tj/4"),
+                              "MB1 final < 1 % of peak": _at_sample("ee_pos_err_arm1_ee", 1e-5, -1, run="pm/mb1/4")},
     "pm_mb1_mb2_identical": {"differ by more than 0": _mb2_is_mb1,
-                             "differ by at most 1 %": _scale("ee_pos_err_arm1_ee", 1.015, run="pm/mb2/0")},
-    "pm_fig5_symmetric_grasp": {"ratio >= 0.3": _scale("u_n_z", 2.0, run="pm/fig5"),
-                                "ratio <= 0.7": _scale("u_n_z", 0.6, run="pm/fig5")},
-    "pm_fig6_lower_thrust": {"0.2 a1 below a1": _set("u_f_x", 1.0, run="pm/fig6")},
-    "pm_fig6_lower_torque": {"0.2 a1 below a1": _scale("u_n_z", 0.1, run="pm/fig6")},
-    "pm_fig6_less_ee_error": {"ratio >= 0.35": _scale("ee_pos_err_arm1_ee", 2.0, run="pm/fig6"),
-                              "ratio <= 0.65": _scale("ee_pos_err_arm1_ee", 0.6, run="pm/fig6")},
+                             "differ by at most 1 %": _scale("ee_pos_err_arm1_ee", 1.015, run="pm/mb2/7")},
+    "pm_fig5_symmetric_grasp": {"ratio >= 0.375": _scale("u_n_z", 1.45, **_FIG5),
+                                "ratio <= 0.625": _scale("u_n_z", 0.77, **_FIG5)},
+    "pm_fig6_lower_thrust": {"0.2 a1 below a1": _set("u_f_x", 1.0, **_FIG6)},
+    "pm_fig6_lower_torque": {"0.2 a1 below a1": _scale("u_n_z", 0.1, **_FIG6)},
+    "pm_fig6_less_ee_error": {"ratio >= 0.375": _scale("ee_pos_err_arm1_ee", 1.45, **_FIG6),
+                              "ratio <= 0.625": _scale("ee_pos_err_arm1_ee", 0.77, **_FIG6)},
     "pm_fig2_singularity": {
         "MB1 failed or diverged": lambda df, ex: df.loc.__setitem__((_rows(df, run="sing/mb1"), "status"), "error"),
         "MB1 ok is not failing": _mb1_sing_ok,
@@ -311,10 +335,10 @@ CONDITIONS = {
         "at least 2x exact at the largest level": _all(_scale("ee_pos_err_arm1_ee", 8.0, run="pm/mb1/l0"),
                                                        _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2"))},
     "pm_tj_comparable_under_uncertainty": {"TJ <= 2x MB1": _scale("ee_pos_err_arm1_ee", 0.05, run="pm/mb1/l2")},
-    "pm_spatial_exact_tracking": {f"{c} {arm} <= 0.1 mm": _scale(f"ee_pos_err_{arm}_ee", 10.0, run=f"sp/{c}/0.0")
+    "pm_spatial_exact_tracking": {f"{c} {arm} <= 0.1 mm": _scale(f"ee_pos_err_{arm}_ee", 10.0, run=f"sp/{c}/0.0/0")
                                   for c in ("mb1", "mb2") for arm in ("arm1", "arm2")},
-    "pm_spatial_tj_vs_mb1": {"ratio >= 30": _scale("ee_pos_err_arm1_ee", 0.1, run="sp/tj/0.1"),
-                             "ratio <= 50": _scale("ee_pos_err_arm1_ee", 2.0, run="sp/tj/0.1")},
+    "pm_spatial_tj_vs_mb1": {"ratio >= 30": _scale("ee_pos_err_arm1_ee", 0.74, **_SP_TJ),
+                             "ratio <= 50": _scale("ee_pos_err_arm1_ee", 1.26, **_SP_TJ)},
     "uy_a1_attitude_change": {"rotation >= 1 deg": _scale("base_rotation", 0.01, run="uy/deploy")},
     "uy_a1_momentum_conserved": {"drift <= 1e-9": _l_drift},
     "uy_a2_cyclic_attitude_change": {"net rotation >= 0.1 deg": _scale("base_rotation", 0.01, run="uy/cyclic")},

@@ -13,6 +13,7 @@ number comes from the runs or from the extra JSON files of the results root.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -90,14 +91,17 @@ def _by_seed(df, keys, what, min_seeds=CLAIM_MIN_SEEDS) -> dict:
     """``{seed: run}`` of the runs matching ``keys`` (any ``uncertainty.seed``) that ended ok;
     NotInDataset when fewer than ``min_seeds`` did."""
     out = {}
-    for name in runs_matching(df, keys):
-        seed = int(df.loc[df["run"] == name, "uncertainty_seed"].iloc[0])
-        if seed in out:
+    names = runs_matching(df, keys)
+    # one pass over the matching rows (select_run per seed re-masks the whole dataset): per seed the run
+    # select_run would pick -- with samples, status ok preferred, then the first by name
+    sub = df[df["run"].isin(names) & df["t"].notna()]
+    for name, run in sub.groupby("run", sort=True):
+        seed = int(run["uncertainty_seed"].iloc[0])
+        if seed in out or str(run["status"].iloc[0]) != "ok":
             continue
-        try:
-            out[seed] = _ok(select_run(df, {**keys, "uncertainty.seed": seed}, what))
-        except NotInDataset:
-            continue
+        run = run.sort_values("t", kind="stable").reset_index(drop=True)
+        run.attrs.update(run=name, status="ok", message=str(run["message"].iloc[0] or ""))
+        out[seed] = run
     if len(out) < min_seeds:
         raise NotInDataset(f"{what}: {len(out)} seeds ended ok ({describe(keys)}), need {min_seeds}")
     return dict(sorted(out.items()))
@@ -124,15 +128,24 @@ def _dist(m, name, values):
     return m[f"{name}_median"]
 
 
+@lru_cache(maxsize=None)
+def _builtin_description(name: str):
+    from freeflyer.model.robot import builtin_robot_names, describe_robot
+
+    if name not in builtin_robot_names():
+        raise NotInDataset(f"robot {name!r} is not one of the papers' robots ({', '.join(builtin_robot_names())})")
+    return describe_robot(name)
+
+
 def first_appendage(run):
-    """The paper's first manipulator on the run's robot: the appendage whose home joint angles are
-    §IV.2's theta^(1) = (45°, 90°) (:data:`PM_FIRST_HOME_DEG`); NotInDataset when none is."""
-    robot = robot_for(run)
-    for app in robot.description.appendages:
+    """The paper's first manipulator on the run's (built-in) robot: the appendage whose home joint
+    angles are §IV.2's theta^(1) = (45°, 90°) (:data:`PM_FIRST_HOME_DEG`); NotInDataset when none is."""
+    d = _builtin_description(str(run["robot_name"].iloc[0]))
+    for app in d.appendages:
         home = tuple(np.degrees([link.home for link in app.links]))
         if len(home) == len(PM_FIRST_HOME_DEG) and np.allclose(home, PM_FIRST_HOME_DEG, atol=1e-6):
             return app
-    raise NotInDataset(f"robot {robot.name}: no appendage starts at P&M's theta^(1) = {PM_FIRST_HOME_DEG} deg")
+    raise NotInDataset(f"robot {d.name}: no appendage starts at P&M's theta^(1) = {PM_FIRST_HOME_DEG} deg")
 
 
 def _first_ee(run):
@@ -202,8 +215,7 @@ def _pm7_ee_ratio(df, extras):
 
 def _home_deviation(run, phase="chase"):
     """rad: the largest |theta - theta(0)| of any joint of a capturing arm in ``phase`` (the arms start at home)."""
-    robot = robot_for(run)
-    arms = [a for a in robot.description.appendages if len(a.links) >= 2]
+    arms = [a for a in _builtin_description(str(run["robot_name"].iloc[0])).appendages if len(a.links) >= 2]
     cols = [f"q_{link.joint}" for a in arms for link in a.links]
     q = np.stack([_arr(run, c) for c in cols], axis=1)
     sel = run["phase"].to_numpy() == phase
