@@ -288,13 +288,20 @@ def test_claims_are_measured_from_the_data(df, extras):
         assert c["paper"] in ("P&M", "U&Y") and "Rule:" in c["note"]
     # Fig. 7a needs >= 20 seeds: with one it is not judged, and says so
     assert cl["pm_fig7_ee_error_ratio"]["holds"] is None and "need 20" in cl["pm_fig7_ee_error_ratio"]["note"]
-    # change the data, the measurement follows (MB1 vs MB2 is not in this dataset: Fig. 7's thrusters)
-    th = cl["pm_fig7_thrusters_same"]
-    doctored = df.copy()
+    # Fig. 7b is judged over >= 10 seeds: with one it is not judged either
+    assert cl["pm_fig7_thrusters_same"]["holds"] is None and "need 10" in cl["pm_fig7_thrusters_same"]["note"]
+    # change the data, the measurement follows (MB1 vs MB2 is not in this dataset: Fig. 7's thrusters,
+    # with the one seed's runs standing for ten)
+    ten = df[df["scenario_name"].eq("pm_capture") & df["uncertainty_level"].eq(0.1)]
+    copies = [ten.assign(uncertainty_seed=k, run=ten["run"] + f"/{k}") for k in range(1, 10)]
+    seeded = pd.concat([df, *copies], ignore_index=True)
+    th = {c["id"]: c for c in claims(seeded, extras)}["pm_fig7_thrusters_same"]
+    assert th["holds"] is not None and th["measured"]["seeds"] == 10
+    doctored = seeded.copy()
     tj = doctored["controller_name"].eq("tj") & doctored["uncertainty_level"].eq(0.1)
     doctored.loc[tj, "u_f_x"] *= 3.0
     again = {c["id"]: c for c in claims(doctored, extras)}["pm_fig7_thrusters_same"]
-    assert again["measured"]["peak_ratio"] != pytest.approx(th["measured"]["peak_ratio"])
+    assert again["measured"]["peak_ratio_median"] != pytest.approx(th["measured"]["peak_ratio_median"])
     assert again["holds"] is False
     # P&M Fig. 2 and U&Y B reproduced by running the model
     assert cl["pm_fig2_singularity"]["holds"] is True

@@ -113,7 +113,9 @@ def _paired(df, keys_a, keys_b, what, min_seeds=CLAIM_MIN_SEEDS) -> dict:
     b = _by_seed(df, keys_b, what, 0)
     both = {k: (a[k], b[k]) for k in sorted(set(a) & set(b))}
     if len(both) < min_seeds:
-        raise NotInDataset(f"{what}: {len(both)} seeds with both runs ok, need {min_seeds}")
+        other = {k: v for k, v in keys_b.items() if keys_a.get(k) != v}
+        raise NotInDataset(f"{what}: {len(both)} seeds with both runs ok, need {min_seeds} ({len(a)} ok with "
+                           f"{describe(keys_a)}; {len(b)} with {describe(other)} instead)")
     return both
 
 

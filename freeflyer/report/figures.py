@@ -207,7 +207,8 @@ def fig_pm6_decel_ratio(df, extras=None) -> Figure:
         a.plot(t, _col(run, "u_f_x"), ls, color="C0", label=f"{tag}: f_x")
         a.plot(t, _col(run, "u_f_y"), ls, color="C1", label=f"{tag}: f_y")
         b.plot(t, _col(run, "u_n_z"), ls, color="C2", label=tag)
-        c.plot(t, _col(run, "ee_pos_err_arm1_ee") * MM, ls, color="C3", label=f"{tag}: arm 1")
+        c.plot(t, _col(run, "ee_pos_err_arm1_ee") * MM, ls, color="C3", label=f"{tag}: arm 1 (first)")
+        c.plot(t, _col(run, "ee_pos_err_arm2_ee") * MM, ls, color="C4", lw=0.8, label=f"{tag}: arm 2")
         _mark_capture(c, run, label=f"capture start, {tag}")
     a.set_ylabel("thruster force (N)")
     a.set_title("(a) thruster forces, spacecraft frame", fontsize=9)
@@ -588,15 +589,17 @@ FIGURES: tuple[FigureSpec, ...] = (
                "misalignment (MB1); shaded: the capture window 11 < t < 15 s.", fig_pm5_grasp_torque,
                shows=("pm_fig5_symmetric_grasp",)),
     FigureSpec("pm_fig6", "P&M", "P&M Fig. 6 — deceleration a2 = 0.2 a1 (solid) vs a2 = a1 (dashed), MB1: "
-               "(a) thruster forces, (b) spacecraft torque, (c) first end-effector positioning error (as the paper's "
-               "caption; pm_fig6_less_ee_error is judged on it).", fig_pm6_decel_ratio,
+               "(a) thruster forces, (b) spacecraft torque, (c) end-effector positioning errors: the first (arm 1, the "
+               "manipulator that starts at θ^(1) = (45°, 90°), §IV.2; pm_fig6_less_ee_error is judged on it over seeds) "
+               "and arm 2. Seed 0.", fig_pm6_decel_ratio,
                shows=("pm_fig6_lower_thrust", "pm_fig6_lower_torque", "pm_fig6_less_ee_error")),
     FigureSpec("pm_fig7", "P&M", "P&M Fig. 7 — MB1 (solid) vs TJ (dashed), 10 % model error: (a) tracking error "
                "of end-effector 1, (b) thruster forces, (c) joint torques of manipulator 1.", fig_pm7_mb1_vs_tj,
                shows=("pm_fig7_thrusters_same", "pm_fig7_joint_torques_lower", "pm_fig7_errors_vanish")),
-    FigureSpec("pm_fig7_seeds", "P&M", "P&M Fig. 7(a) over seeds — TJ / MB1 peak end-effector error for every "
-               "model-error seed at 10 % (every body perturbed), whole run and chase and capture phases separately; "
-               "(b) MB1's chase and capture peaks and TJ's peak per seed.", fig_pm7_seeds,
+    FigureSpec("pm_fig7_seeds", "P&M", "P&M Fig. 7(a) over seeds — TJ / MB1 peak error of the first end effector "
+               "for every model-error seed at 10 % (every body perturbed), whole run and chase and capture phases "
+               "separately (chase: against the home posture on the spacecraft's desired pose, arms locked at home by "
+               "the brake); (b) MB1's chase and capture peaks and TJ's peak per seed.", fig_pm7_seeds,
                shows=("pm_fig7_ee_error_ratio", "pm_fig7_mb1_chase_error_small")),
     FigureSpec("pm_spatial_capture", "P&M", "P&M in three dimensions — pm_spatial_2arm (two 3-DOF arms, pan/tilt "
                "antenna, 14 outputs) chasing (Eq. 40-43 per axis) and capturing a drifting, tumbling target: "
