@@ -210,8 +210,9 @@ def _pm7_ee_ratio(df, extras):
             f"{m['whole_ratio_q1']:.3g}–{m['whole_ratio_q3']:.3g}); {where}. The chase error is measured against "
             "the home posture on the spacecraft's desired pose (what Fig. 7a's chase implies), so it is the "
             "spacecraft's tracking error: TJ, with no model and no feedforward, lets the spacecraft lag its plan "
-            "by about m a / kp (69 kg · 0.28 m/s² / 100 N/m ≈ 0.2 m) while the thrusters accelerate it, MB1 "
-            "follows it to its model error.")
+            "by up to m a / kp (69 kg · 0.28 m/s² / 100 N/m ≈ 0.2 m) while the thrusters accelerate it (TJ's "
+            f"chase peak: median {m['tj_chase_peak_median_m']:.3g} m), MB1 follows it to its model error "
+            f"(median {m['mb1_chase_peak_median_m']:.2g} m).")
     return m, holds, expl
 
 
