@@ -172,9 +172,18 @@ class ClosedLoopKind(ScenarioKind):
         brake = getattr(scenario, "brake", None)   # (kind, omega_b, zeta): the held joints' brake (P&M §IV.1)
         if brake is not None and brake[0] != "law":
             from freeflyer.control.brake import BrakedController, JointBrake
+            from freeflyer.control.measurement import EstimatedFeedback
 
-            controller = BrakedController(controller, JointBrake.design(model, *brake[1:]),
-                                          plant if brake[0] == "locked" else None)
+            def braked(law):
+                return BrakedController(law, JointBrake.design(model, *brake[1:]),
+                                        plant if brake[0] == "locked" else None)
+
+            # An estimator (P&M §III.1) propagates its model under the command the actuators get,
+            # so the brake goes inside it: its torques are part of that command.
+            if isinstance(controller, EstimatedFeedback):
+                controller.inner = braked(controller.inner)
+            else:
+                controller = braked(controller)
         fmu_plant = None
         if s["plant"] == "fmu":
             if fmu_path is None:
