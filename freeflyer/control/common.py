@@ -7,6 +7,7 @@ forces Q in the v-coordinates of Eq. (10); :func:`allocate` inverts Eq. (14).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
@@ -42,22 +43,41 @@ class OutputSelection:
     angular: tuple[bool, ...]
     labels: tuple[str, ...]
 
+    @cached_property
+    def _index(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(positions of the task rows, their task-row indices, positions of the joint rows, their
+        joint indices, the angular mask): what :meth:`jacobian`, :meth:`values`, :meth:`bias` and
+        :func:`tracking_errors` copy by, computed once per selection (a scenario reuses its
+        selection while the tracked rows stay the same)."""
+        task = [(k, i) for k, (kind, i) in enumerate(self.rows) if kind == "task"]
+        joint = [(k, i) for k, (kind, i) in enumerate(self.rows) if kind != "task"]
+        def split(pairs):
+            return (np.array([k for k, _ in pairs], dtype=np.intp), np.array([i for _, i in pairs], dtype=np.intp))
+        return (*split(task), *split(joint), np.array(self.angular, dtype=bool).reshape(len(self.angular)))
+
     def jacobian(self, J_task: np.ndarray, n_base: int) -> np.ndarray:
-        n = J_task.shape[1]
-        out = np.empty((len(self.rows), n))
-        for k, (kind, i) in enumerate(self.rows):
-            if kind == "task":
-                out[k] = J_task[i]
-            else:
-                out[k] = 0.0
-                out[k, n_base + i] = 1.0
+        """(n_rows, n) Jacobian of the selected rows: row i of ``J_task`` (n_task, n) for a
+        ``("task", i)`` row, the unit row of column ``n_base + j`` for a ``("joint", j)`` row."""
+        tk, ti, jk, ji, _ = self._index
+        out = np.zeros((len(self.rows), J_task.shape[1]))
+        out[tk] = J_task[ti]
+        out[jk, n_base + ji] = 1.0
         return out
 
     def values(self, y_task: np.ndarray, q_delta: np.ndarray, n_base: int) -> np.ndarray:
-        return np.array([y_task[i] if kind == "task" else q_delta[n_base + i] for kind, i in self.rows])
+        """(n_rows,) selected outputs: ``y_task[i]`` for a task row, ``q_delta[n_base + j]`` for a joint row."""
+        tk, ti, jk, ji, _ = self._index
+        out = np.empty(len(self.rows))
+        out[tk] = y_task[ti]
+        out[jk] = q_delta[n_base + ji]
+        return out
 
     def bias(self, jdot_task: np.ndarray) -> np.ndarray:
-        return np.array([jdot_task[i] if kind == "task" else 0.0 for kind, i in self.rows])
+        """(n_rows,) J_dot q_dot of the selected rows (0 for a joint row)."""
+        tk, ti, _, _, _ = self._index
+        out = np.zeros(len(self.rows))
+        out[tk] = jdot_task[ti]
+        return out
 
 
 @dataclass
@@ -75,7 +95,7 @@ class Reference:
 def tracking_errors(sel: OutputSelection, y, y_dot, ref: Reference):
     """e = q_hat_des - q_hat (Eq. 27), angles wrapped to (-pi, pi]."""
     e = ref.y - y
-    ang = np.asarray(sel.angular)
+    ang = sel._index[4]
     e[ang] = wrap_angle(e[ang])
     return e, ref.y_dot - y_dot
 

@@ -95,6 +95,12 @@ class CaptureScenario:
         self._ee_index = {arm: plant.task_row_index[f"{next(a for a in d.appendages if a.name == arm).end_effector}_position"]
                           for arm in settings.capture_arms}
         self.replans: list[float] = []
+        # fixed for the run: what reference() and sample() would otherwise derive at every step
+        self._appendage_joints = tuple((a.name, plant.appendage_joint_indices(a.name)) for a in d.appendages)
+        self._joint_names = plant.joint_names
+        self._home = plant.home_configuration()
+        self._home_joints = self.q0[3:].copy()
+        self._selections: dict[tuple[bool, ...], OutputSelection] = {}
         self._plan(0.0, self.x0_I, self.q0[2], v0_B, settings.omega0, x_obj0, v_rel)
 
     def _plan(self, t_now, x_sc_I, theta, v_sc_B, omega, x_obj_B, v_obj_rel_B):
@@ -195,37 +201,49 @@ class CaptureScenario:
 
     def reference(self, t, q, v):
         self._maybe_replan(t, q, v)
-        r = self.robot
-        idx = r.task_row_index
-        rows, angular, labels = [], [], []
-        y, yd, ydd = [], [], []
         pos, vel, acc = self.plan.evaluate(t - self.plan_t0)
         th, w, a = self.plan.evaluate_rotation(t - self.plan_t0)
-        for k in range(2):
-            rows.append(("task", idx["spacecraft_position"][k])); angular.append(False); labels.append("xy"[k] + "0")
-        y += list(pos); yd += list(vel); ydd += list(acc)
-        rows.append(("task", idx["spacecraft_attitude"][0])); angular.append(True); labels.append("theta0")
+        y, yd, ydd = list(pos), list(vel), list(acc)
         y.append(th); yd.append(w); ydd.append(a)
-        home = self.q0[3:]
-        for app in r.description.appendages:  # description order: the rows of output_groups
-            name = app.name
-            joints = r.appendage_joint_indices(name)
+        active = tuple(t >= self.t_switch[name] for name in self.s.capture_arms)
+        sel = self._selections.get(active)
+        if sel is None:
+            sel = self._selections[active] = self._selection(active)
+        for name, joints in self._appendage_joints:  # description order: the rows of output_groups
             if name in self.s.pointing:
-                rows.append(("task", idx[f"{name}_attitude"][0])); angular.append(True); labels.append(f"{name}_attitude")
                 y.append(self.pointing_angle[name]); yd.append(0.0); ydd.append(0.0)
                 continue
             if name in self.s.capture_arms and t >= self.t_switch[name]:
-                seg = self._segment(name, t, q, v)
-                p, pv, pa = seg.evaluate(t)
-                for k, row in enumerate(self._ee_index[name]):
-                    rows.append(("task", row)); angular.append(False); labels.append(f"{name}_{'xy'[k]}")
+                p, pv, pa = self._segment(name, t, q, v).evaluate(t)
                 y += list(p); yd += list(pv); ydd += list(pa)
                 joints = joints[2:]  # a wrist beyond the two joints that place the hand: held at home
             for j in joints:
-                rows.append(("joint", j)); angular.append(True); labels.append(r.joint_names[j])
-                y.append(home[j]); yd.append(0.0); ydd.append(0.0)
-        sel = OutputSelection(tuple(rows), tuple(angular), tuple(labels))
+                y.append(self._home_joints[j]); yd.append(0.0); ydd.append(0.0)
         return sel, Reference(np.array(y), np.array(yd), np.array(ydd)), self.phase_of(t)
+
+    def _selection(self, active: tuple[bool, ...]) -> OutputSelection:
+        """The rows :meth:`reference` tracks while the capture arms flagged in ``active`` (one
+        flag per ``capture_arms``) are in their capture phase: x0, y0, theta0, then per appendage
+        (description order) its attitude row (pointing), its hand's position rows and a braked
+        wrist (capturing), or its joints (braked). One selection per combination, reused."""
+        r = self.robot
+        idx = r.task_row_index
+        in_capture = dict(zip(self.s.capture_arms, active))
+        rows, angular, labels = [], [], []
+        for k in range(2):
+            rows.append(("task", idx["spacecraft_position"][k])); angular.append(False); labels.append("xy"[k] + "0")
+        rows.append(("task", idx["spacecraft_attitude"][0])); angular.append(True); labels.append("theta0")
+        for name, joints in self._appendage_joints:
+            if name in self.s.pointing:
+                rows.append(("task", idx[f"{name}_attitude"][0])); angular.append(True); labels.append(f"{name}_attitude")
+                continue
+            if in_capture.get(name, False):
+                for k, row in enumerate(self._ee_index[name]):
+                    rows.append(("task", row)); angular.append(False); labels.append(f"{name}_{'xy'[k]}")
+                joints = joints[2:]
+            for j in joints:
+                rows.append(("joint", j)); angular.append(True); labels.append(self._joint_names[j])
+        return OutputSelection(tuple(rows), tuple(angular), tuple(labels))
 
     @property
     def output_groups(self) -> tuple[str, ...]:
@@ -256,7 +274,7 @@ class CaptureScenario:
         th_des, _, _ = self.plan.evaluate_rotation(t - self.plan_t0)
         out["sc_att_err"] = float(abs(wrap_angle(th_des - q[2])))
         d = r.description
-        home = r.home_configuration()
+        home = self._home if r is self.robot else r.home_configuration()
         for app in d.appendages:
             rows = r.task_row_index[f"{app.end_effector}_position"]
             actual = y[rows]

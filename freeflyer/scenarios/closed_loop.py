@@ -80,6 +80,10 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
     nq = plant.nq
     limits = plant.actuator_limits
     names = plant.actuator_names
+    # the sample columns' names, fixed for the run (the properties build their lists on every read)
+    q_cols = [f"q_{n}" for n in plant.coordinate_names]
+    v_cols = [f"v_{n}" for n in plant.velocity_names]
+    u_cols = [f"u_{n}" for n in names]
     result = ClosedLoopResult(saturation_counts={n: 0 for n in names})
     model = controller.model
     h = 0.0
@@ -89,7 +93,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
         t = k * control_dt
         q, v = x[:nq], x[nq:]
         try:
-            if not np.all(np.isfinite(x)):
+            if not np.isfinite(x).all():
                 raise FloatingPointError("non-finite state")
             if np.abs(v).max() > _DIVERGED_SPEED:
                 result.status, result.message = "diverged", f"speed above {_DIVERGED_SPEED:g} at t = {t:.3f} s"
@@ -98,7 +102,7 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             q_m, v_m = state_in_model(plant, model, q, v)
             Q, _e = _command(controller, t, q_m, v_m, sel, ref, control_dt, plant.nv)
             u_cmd = allocate(model, q_m, Q)
-            if not np.all(np.isfinite(u_cmd)):
+            if not np.isfinite(u_cmd).all():
                 raise ControlError("actuator command is not finite")
             u, clipped = saturate(u_cmd, limits)
         except (ControlError, PlanningError) as exc:
@@ -111,13 +115,13 @@ def run_closed_loop(plant, controller, scenario, t_final: float, control_dt: flo
             saturated_steps += 1
             if first_saturation is None:
                 first_saturation = (t, names[int(np.argmax(clipped))])
-        for name, c in zip(names, clipped):
-            result.saturation_counts[name] += int(c)
+            for name, c in zip(names, clipped):
+                result.saturation_counts[name] += int(c)
         if k % every == 0 or k == n_steps:   # the final state is always a sample: the run's end
             row = {"t": t, "phase": phase}
-            row.update({f"q_{n}": val for n, val in zip(plant.coordinate_names, q)})
-            row.update({f"v_{n}": val for n, val in zip(plant.velocity_names, v)})
-            row.update({f"u_{n}": val for n, val in zip(names, u)})
+            row.update(zip(q_cols, q))
+            row.update(zip(v_cols, v))
+            row.update(zip(u_cols, u))
             row["n_saturated"] = int(clipped.sum())
             row.update(scenario.sample(t, q, v, plant))
             result.append(row)
