@@ -327,8 +327,8 @@ class FreeflyerSweeperConf:
 
 
 def register_sweeper() -> None:
-    """``hydra/sweeper=freeflyer`` (the run pipeline's default; ``parallel_validation`` is its old name)
-    and the packed Submitit launchers ``hydra/launcher=freeflyer_slurm`` / ``freeflyer_submitit_local``."""
+    """``hydra/sweeper=freeflyer`` (the run pipeline's default; ``parallel_validation`` is its old name),
+    the local launcher ``hydra/launcher=freeflyer_joblib`` and the packed Submitit launchers ``hydra/launcher=freeflyer_slurm`` / ``freeflyer_submitit_local``."""
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
@@ -337,6 +337,12 @@ def register_sweeper() -> None:
     from hydra_plugins.freeflyer_sweeper import register_optuna
 
     register_optuna()
+    try:
+        from hydra_plugins.freeflyer_sweeper.joblib_launcher import register_joblib_launcher
+    except ImportError:   # hydra-joblib-launcher not installed
+        pass
+    else:
+        register_joblib_launcher()
     try:
         from hydra_plugins.freeflyer_sweeper.launcher import register_launchers
     except ImportError:   # hydra-submitit-launcher not installed: the joblib path still works
