@@ -34,3 +34,34 @@ def test_selection_copies_match_the_row_definition(seed):
     e, e_dot = tracking_errors(sel, y.copy(), rng.normal(size=n_rows), ref)
     expected = np.array([wrap_angle(d) if a else d for d, a in zip(ref.y - y, angular)])
     assert np.array_equal(e, expected.reshape(n_rows))
+
+
+@pytest.mark.parametrize("shape", [(), (2,), (3,), (2, 2)])
+def test_quintic_one_time_equals_the_array_formula(shape):
+    """QuinticSegment's one-time evaluation (float arithmetic, the closed loop's) equals its
+    array evaluation exactly: the same operations in the same order."""
+    from freeflyer.planning.chase import QuinticSegment
+
+    rng = np.random.default_rng(len(shape))
+    seg = QuinticSegment(*(rng.normal(size=shape) for _ in range(6)), 0.3, 2.7)
+    times = np.concatenate([rng.uniform(0.3, 2.7, 50), [0.3]])
+    arrays = seg.evaluate(times)
+    for k, t in enumerate(times):
+        one = seg.evaluate(float(t))
+        for a, b in zip(one, arrays):
+            assert np.shape(a) == shape and np.array_equal(a, b[k])
+
+
+def test_solve_vector_is_numpy_solve():
+    """The closed loop's solve is numpy.linalg.solve's LAPACK call: the same numbers, the same
+    LinAlgError for a singular matrix, and any other input handed to numpy.linalg.solve."""
+    from freeflyer.control.common import solve_vector
+
+    rng = np.random.default_rng(5)
+    for n in (1, 3, 6, 9):
+        A, b = rng.normal(size=(n, n)), rng.normal(size=n)
+        assert np.array_equal(solve_vector(A, b), np.linalg.solve(A, b))
+        assert np.array_equal(solve_vector(A.T, b), np.linalg.solve(A.T, b))   # a transposed view
+    with pytest.raises(np.linalg.LinAlgError):
+        solve_vector(np.zeros((3, 3)), np.ones(3))
+    assert np.array_equal(solve_vector([[2.0, 0.0], [0.0, 4.0]], [2, 4]), [1.0, 1.0])

@@ -11,9 +11,14 @@ from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
+from numpy.linalg import _umath_linalg
+from numpy.linalg._linalg import _raise_linalgerror_singular as _raise_singular
+
+_solve1 = _umath_linalg.solve1   # what numpy.linalg.solve calls for a vector right-hand side
+_F64 = np.dtype(np.float64)
 
 __all__ = ["ControlError", "GAIN_GROUPS", "OutputSelection", "Reference", "TaskSpaceController", "allocate",
-           "expand_gains", "saturate", "state_in_model", "wrap_angle"]
+           "expand_gains", "saturate", "solve_vector", "state_in_model", "wrap_angle"]
 
 # The output groups a scenario's rows belong to (freeflyer.control.protocol.ControllerContext):
 # gains are given per group and expanded to the robot's rows, so one controller config fits every
@@ -119,11 +124,32 @@ def state_in_model(plant, model, q, v):
     return q_m, v_m
 
 
+def solve_vector(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of ``A x = b``: ``numpy.linalg.solve`` (the same LAPACK call, the same result, the same
+    ``LinAlgError`` for a singular A) without its argument handling for the one case the closed
+    loop has at every step, a float64 (n, n) A and (n,) b (~5 us less a call).
+
+    Parameters
+    ----------
+    A : (n, n) array
+    b : (n,) array
+
+    Returns
+    -------
+    (n,) array
+    """
+    if (type(A) is np.ndarray and type(b) is np.ndarray and A.dtype == _F64 and b.dtype == _F64
+            and A.ndim == 2 and b.ndim == 1 and A.shape[0] == A.shape[1]):
+        with np.errstate(call=_raise_singular, invalid="call", over="ignore", divide="ignore", under="ignore"):
+            return _solve1(A, b, signature="dd->d")
+    return np.linalg.solve(A, b)
+
+
 def allocate(model, q, Q) -> np.ndarray:
     """Actuator vector u from generalized forces by inverting Eq. (14): J_Q^T u = Q."""
     J_Q = model.actuator_jacobian(q)
     try:
-        return np.linalg.solve(J_Q.T, Q)
+        return solve_vector(J_Q.T, Q)
     except np.linalg.LinAlgError:
         raise ControlError("actuator Jacobian J_Q is singular: Eq. (14) cannot be inverted") from None
 

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from freeflyer.control.common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
+from freeflyer.control.common import (ControlError, OutputSelection, Reference, TaskSpaceController, solve_vector,
+                                      tracking_errors)
 from freeflyer.model.rotations import np_matrix_to_euler_near, np_quat_to_matrix
 
 __all__ = ["MB1Controller"]
@@ -52,7 +53,7 @@ class MB1Controller(TaskSpaceController):
                                f"{S0_COND_LIMIT:g} at beta = {np.degrees(qd[nt + 1]):.3f} deg): the Euler rates "
                                "cannot be computed")
         qd_dot = v.copy()
-        qd_dot[nt:nt + nr] = np.linalg.solve(S0, v[nt:nt + nr])
+        qd_dot[nt:nt + nr] = solve_vector(S0, v[nt:nt + nr])
         return qd, qd_dot, S0
 
     def _to_generalized_forces(self, Q_delta, S0):
@@ -60,7 +61,7 @@ class MB1Controller(TaskSpaceController):
             return Q_delta
         nt, nr = self.model.layout.n_trans, self.model.layout.n_rot
         Q = Q_delta.copy()
-        Q[nt:nt + nr] = np.linalg.solve(S0.T, Q_delta[nt:nt + nr])  # Eq. (19)
+        Q[nt:nt + nr] = solve_vector(S0.T, Q_delta[nt:nt + nr])  # Eq. (19)
         return Q
 
     def outputs(self, sel: OutputSelection, q, v):
@@ -77,7 +78,7 @@ class MB1Controller(TaskSpaceController):
         u_aux = self.kp * e + self.kd * e_dot + self.ki * self._integral + ref.y_ddot
         bias = sel.bias(m.task_jdot_qdot_euler(qd, qd_dot))
         try:
-            qd_ddot = np.linalg.solve(J, u_aux - bias)
+            qd_ddot = solve_vector(J, u_aux - bias)
         except np.linalg.LinAlgError:
             raise ControlError("MB1: output Jacobian J_q_hat is singular (Eq. 21)") from None
         Q_delta = m.mass_matrix_euler(qd) @ qd_ddot + m.nonlinear_terms_euler(qd, qd_dot)

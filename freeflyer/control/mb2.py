@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from freeflyer.control.common import ControlError, OutputSelection, Reference, TaskSpaceController, tracking_errors
+from freeflyer.control.common import (ControlError, OutputSelection, Reference, TaskSpaceController, solve_vector,
+                                      tracking_errors)
 from freeflyer.model.rotations import np_quat_to_matrix
 
 __all__ = ["MB2Controller", "quaternion_error", "attitude_acceleration_command"]
@@ -99,7 +100,7 @@ class MB2Controller(TaskSpaceController):
             u_aux[att_rows] = u_w
             e[att_rows] = -2.0 * eps_e  # small-angle error vector, rad, sign of Eq. (27)
         try:
-            v_dot = np.linalg.solve(J, u_aux - bias)
+            v_dot = solve_vector(J, u_aux - bias)
         except np.linalg.LinAlgError:
             raise ControlError("MB2: output Jacobian J_v_hat is singular (Eq. 30)") from None
         return m.mass_matrix(q) @ v_dot + m.nonlinear_terms(q, v), e

@@ -589,6 +589,9 @@ class QuinticSegment:
         if not all(np.isfinite(a).all() for a in arrs):
             raise PlanningError("QuinticSegment: non-finite boundary values")
         object.__setattr__(self, "_coef", self._coefficients())
+        # c0 ... c5 of each component as Python floats: one time's evaluation (the closed loop's,
+        # every control step) in float arithmetic, the same operations as the array formula
+        object.__setattr__(self, "_coef_rows", tuple(map(tuple, self._coef.reshape(6, -1).T.tolist())))
 
     @property
     def coefficients(self) -> np.ndarray:
@@ -640,12 +643,16 @@ class QuinticSegment:
         if t >= self.tf:
             return self.pf + self.vf * (t - self.tf), self.vf.copy(), (self.af.copy() if t == self.tf
                                                                        else np.zeros_like(self.p0))
-        c = self._coef
-        tau = t - self.t0
-        pos = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
-        vel = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
-        acc = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
-        return pos, vel, acc
+        tau = float(t - self.t0)
+        pos, vel, acc = [], [], []
+        for c0, c1, c2, c3, c4, c5 in self._coef_rows:   # the array formula of evaluate(), per component
+            pos.append(c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5)))))
+            vel.append(c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5))))
+            acc.append(2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5)))
+        shape = self.p0.shape
+        if not shape:   # numbers, as the array formula gives for scalar boundary values
+            return np.float64(pos[0]), np.float64(vel[0]), np.float64(acc[0])
+        return np.array(pos).reshape(shape), np.array(vel).reshape(shape), np.array(acc).reshape(shape)
 
 
 def first_time_in_reach(center_of: Callable[[float], np.ndarray], target_of: Callable[[float], np.ndarray],
