@@ -19,15 +19,21 @@ QUERY = """SELECT controller_name, uncertainty_level, median(peak_ee_err) AS med
 FROM read_parquet('{runs}/**/*.parquet') WHERE status = 'ok' GROUP BY ALL ORDER BY ALL"""
 
 
-def sweep_100(tmp: Path) -> tuple[float, str]:
+def sweep_100(tmp: Path) -> tuple[float, float, str]:
+    """Wall time, CPU time (the command and its workers: user + system) and the summary line."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     cmd = [sys.executable, "-m", "pipelines.run", "-m", "scenario=pm_capture", "controller=mb1,tj",
            "uncertainty.level=0.1", "uncertainty.seed=range(50)", f"hydra.sweep.dir={tmp}"]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.returncode:
         sys.exit(proc.stdout[-1000:] + proc.stderr[-2000:])
-    return wall, next(ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: "))
+    return wall, cpu, next(ln for ln in proc.stdout.splitlines() if ln.startswith("sweep: "))
 
 
 def run_table_10k(source: Path, tmp: Path, n: int = 10_000) -> tuple[float, float, float, int]:
@@ -78,9 +84,9 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         sweep_dir = Path(tmp, "sweep")
         if not args.skip_sweep:
-            wall, summary = sweep_100(sweep_dir)
+            wall, cpu, summary = sweep_100(sweep_dir)
             print(f"100-run pm_capture sweep (20 s maneuvers, joblib, 1 worker per core): {wall:.1f} s wall, "
-                  f"including interpreter start and Hydra composition\n  {summary}")
+                  f"{cpu:.1f} s CPU (process and workers), including interpreter start and composition\n  {summary}")
         source = sweep_dir if sweep_dir.exists() else args.runs_dir
         cold, refresh, warm, n = run_table_10k(source, Path(tmp, "10k"))
         print(f"run table of {n} runs (freeflyer.load_run_table): {cold:.2f} s reading every record, "
