@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from freeflyer.control.common import (MEASUREMENT_PARAMS, ControlError, OutputSelection, Reference, TaskSpaceController,
-                                      tracking_errors)
+                                      solve_vector, tracking_errors)
 from freeflyer.control.euler_sets import EULER_SETS, EulerSetSwitch
 from freeflyer.model.rotations import np_matrix_to_euler, np_matrix_to_euler_near, np_quat_to_matrix
 
@@ -127,7 +127,7 @@ class MB1Controller(TaskSpaceController):
         u_aux = self.kp * e + self.kd * e_dot + self.ki * self._integral + ref.y_ddot
         bias = sel.bias(m.task_jdot_qdot_euler(qd, qd_dot))
         try:
-            qd_ddot = np.linalg.solve(J, u_aux - bias)
+            qd_ddot = solve_vector(J, u_aux - bias)
         except np.linalg.LinAlgError:
             raise ControlError("MB1: output Jacobian J_q_hat is singular (Eq. 21)") from None
         Q_delta = m.mass_matrix_euler(qd) @ qd_ddot + m.nonlinear_terms_euler(qd, qd_dot)
@@ -138,7 +138,7 @@ def _solve_S0(A, b, beta, what):
     """``A^-1 b`` for S0 or S0^T (Eq. 15, 19); a ControlError only when the arithmetic fails (S0
     exactly singular in floating point, or a result that is not finite)."""
     try:
-        x = np.linalg.solve(A, b)
+        x = solve_vector(A, b)
     except np.linalg.LinAlgError:
         x = None
     if x is None or not np.all(np.isfinite(x)):
