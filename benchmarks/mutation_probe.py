@@ -13,6 +13,7 @@ is *caught* when pytest fails.
     python benchmarks/mutation_probe.py --only mb1_bias_sign,tj_kd_sign          # a few mutants
     python benchmarks/mutation_probe.py --set issue22 --out /tmp/after.json       # issue 22's mutants only
     python benchmarks/mutation_probe.py --set issue22 --tests-rev d1ddeaa --out /tmp/before.json  # older tests
+    python benchmarks/mutation_probe.py --files tests/test_fmu.py --only mb1_bias_sign  # one file's catch
 
 ``--workdir DIR`` keeps (and reuses) the clone and its venv between invocations.
 """
@@ -349,6 +350,9 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-baseline", action="store_true", help="do not check that the unmutated clone passes")
     ap.add_argument("--set", choices=("all", "original", "issue22"), default="all",
                     help="which mutants: the original set, issue 22's (each with its own test files), or both")
+    ap.add_argument("--files", default="", metavar="FILES",
+                    help="comma-separated test files (or node ids) to run every chosen mutant against instead "
+                         "of its area's files: what one test file catches on its own, before and after an edit")
     ap.add_argument("--tests-rev", default=None, metavar="REV",
                     help="run the tests of git revision REV (e.g. the commit before new tests, for a 'before' "
                          "score); per-mutant test files it does not have are left out, node ids cut to files")
@@ -367,6 +371,8 @@ def main(argv=None) -> int:
     chosen = [m for m in pool if not args.only or m[0] in args.only.split(",")]
 
     def files_of(m):
+        if args.files:
+            return [f for f in args.files.split(",") if (clone / f.split("::")[0]).exists()]
         if len(m) > 5:   # the mutant's own test files (those the test revision has; node ids cut to files there)
             files = [f.split("::")[0] if args.tests_rev else f for f in m[5]]
             return list(dict.fromkeys(f for f in files if (clone / f.split("::")[0]).exists()))

@@ -310,8 +310,11 @@ def cached_fmu(robot: Robot | str | os.PathLike | Mapping[str, Any], version: An
     key = hashlib.sha256((pkg.digest + "|" + " ".join(compiler)).encode()).hexdigest()
     path = codegen.cache_dir() / "fmu" / f"{pkg.model_identifier}_fmi{version}_{key[:16]}.fmu"
     if codegen.verified(path, "plant FMU") is None:  # missing, or damaged (then warned about)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with codegen.build_dir(path.parent) as tmp:
-            built = pkg.write(Path(tmp) / path.name, compiler)
-            codegen.record_artifact(path, built=built)
+        # another process (an xdist worker, a sweep worker) building the same FMU: wait, then reuse it
+        with codegen.build_lock(f"fmu_{pkg.model_identifier}_fmi{version}", key):
+            if codegen.verified(path, "plant FMU") is None:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                with codegen.build_dir(path.parent) as tmp:
+                    built = pkg.write(Path(tmp) / path.name, compiler)
+                    codegen.record_artifact(path, built=built)
     return path

@@ -46,15 +46,23 @@ register()
 
 
 @pytest.fixture(scope="module")
-def fmu_path(tmp_path_factory):
-    """``fmu_path(robot, version)``: the FMU, built on first use, once per module."""
-    out = tmp_path_factory.mktemp("fmus")
-    built: dict[tuple[str, int], Path] = {}
+def fmu_path():
+    """``fmu_path(robot, version)``: the FMU from the code cache (``cached_fmu``, the same files
+    test_fmu_hygiene, test_fmu_model_exchange and test_fmu_rebuilt use: built once per test run).
+    ``build_fmu`` itself is run by the CLI and pipeline tests below."""
+    return cached_fmu
 
-    def get(robot: str, version: int) -> Path:
-        if (robot, version) not in built:
-            built[robot, version] = build_fmu(robot, out / f"{robot}_fmi{version}.fmu", version)
-        return built[robot, version]
+
+@pytest.fixture(scope="module")
+def python_plant():
+    """``python_plant(key, robot, x0, u_of, n_steps)``: :func:`_python_plant`, run once per key in
+    the module (the FMI 2 and FMI 3 cases compare against the same Python run)."""
+    runs: dict = {}
+
+    def get(key, robot, x0, u_of, n_steps):
+        if key not in runs:
+            runs[key] = _python_plant(robot, x0, u_of, n_steps)
+        return runs[key]
 
     return get
 
@@ -175,28 +183,28 @@ def test_binary_links_only_libc_and_libm(fmu_path, tmp_path):
 
 @pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("robot_name", ROBOTS)
-def test_open_loop_constant_input_equals_python_plant(fmu_path, robots, robot_name, version):
+def test_open_loop_constant_input_equals_python_plant(fmu_path, robots, python_plant, robot_name, version):
     """1e-9: the FMU runs the Python plant's integrator over the same generated model."""
     robot = robots[robot_name]
     u = _inputs(robot, 1.0)
     x0 = _x0(robot)
     with FMUPlant(fmu_path(robot_name, version), rtol=1e-10, atol=1e-12) as plant:
         x_fmu = _fmu_run(plant, x0, lambda t: u, 2000)
-    x_py = _python_plant(robot, x0, lambda t: u, 2000)
+    x_py = python_plant(("constant", robot_name), robot, x0, lambda t: u, 2000)
     assert np.abs(x_fmu - x_py).max() <= 1e-9
     assert np.abs(x_py[-1] - x0).max() > 1e-2  # it moved
 
 
 @pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("robot_name", ROBOTS)
-def test_open_loop_15s_time_varying_inputs_equal_python_plant(fmu_path, robots, robot_name, version):
+def test_open_loop_15s_time_varying_inputs_equal_python_plant(fmu_path, robots, python_plant, robot_name, version):
     """The issue's bound: a 15 s maneuver at 1 ms communication steps within 1e-9 of the Python plant."""
     robot = robots[robot_name]
     x0 = _x0(robot)
     with FMUPlant(fmu_path(robot_name, version), rtol=1e-10, atol=1e-12) as plant:
         x_fmu = _fmu_run(plant, x0, lambda t: _inputs(robot, t), 15000)
         assert plant.t == pytest.approx(15.0, abs=1e-9)
-    x_py = _python_plant(robot, x0, lambda t: _inputs(robot, t), 15000)
+    x_py = python_plant(("15s", robot_name), robot, x0, lambda t: _inputs(robot, t), 15000)
     assert np.abs(x_fmu - x_py).max() <= 1e-9
     if not robot.planar:  # the quaternion inside stays a unit quaternion
         assert np.abs(np.linalg.norm(x_fmu[:, 3:7], axis=1) - 1.0).max() < 1e-9
@@ -274,7 +282,7 @@ def test_momentum_conserved_without_thrusters(fmu_path, robots, robot_name):
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_perturbed_mass_parameters_reach_the_dynamics(fmu_path, robots, version):
+def test_perturbed_mass_parameters_reach_the_dynamics(fmu_path, robots, python_plant, version):
     """Setting the FMU's mass and inertia parameters equals the Python plant with those masses
     (Robot.with_mass_properties): the parameters feed the generated code in its p order."""
     robot = robots["uy_3dof"]
@@ -284,8 +292,8 @@ def test_perturbed_mass_parameters_reach_the_dynamics(fmu_path, robots, version)
     with FMUPlant(fmu_path("uy_3dof", version), rtol=1e-10, atol=1e-12,
                   parameters=dict(zip(names, perturbed.parameters))) as plant:
         x_fmu = _fmu_run(plant, x0, lambda t: u, 1000)
-    x_pert = _python_plant(perturbed, x0, lambda t: u, 1000)
-    x_nominal = _python_plant(robot, x0, lambda t: u, 1000)
+    x_pert = python_plant("perturbed", perturbed, x0, lambda t: u, 1000)
+    x_nominal = python_plant("nominal", robot, x0, lambda t: u, 1000)
     assert np.abs(x_fmu - x_pert).max() <= 1e-9
     assert np.abs(x_fmu - x_nominal).max() > 1e-3
 
