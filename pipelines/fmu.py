@@ -70,7 +70,7 @@ def _main(cfg: DictConfig) -> None:
     except ValueError as exc:  # FMUBuildError is a ValueError
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    print(f"FMI {parse_version(cfg.fmu.version)}.0 co-simulation FMU of {cfg.robot.name}: {path}")
+    print(f"FMI {parse_version(cfg.fmu.version)}.0 FMU (co-simulation and Model Exchange) of {cfg.robot.name}: {path}")
 
 
 if __name__ == "__main__":  # python -m pipelines.fmu: the same checks as `freeflyer fmu`

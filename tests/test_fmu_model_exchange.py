@@ -2,8 +2,8 @@
 directional / adjoint derivatives, against the library (Robot.integrate, finite differences of
 Robot.state_derivative, Robot.forward_dynamics_derivatives).
 
-Checked with FMPy (simulate_fmu with CVODE, and raw FMI calls).  FMUComplianceChecker and
-Reference-FMUs' fmusim are not installed here.
+Checked with FMPy (simulate_fmu with CVODE, and raw FMI calls); fmusim and FMUComplianceChecker
+in tests/test_fmu_external_tools.py (when they are on PATH).
 """
 from __future__ import annotations
 
