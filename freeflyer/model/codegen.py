@@ -53,6 +53,12 @@ OPT_FLAGS = ["-O1"]
 COMMON_FLAGS = ["-fPIC", "-fno-math-errno"]
 CFLAGS = [*OPT_FLAGS, *COMMON_FLAGS, "-shared"]
 UNIT_INSTRUCTIONS = 40000  # target size of one translation unit (CasADi instructions)
+# The derivative libraries (freeflyer.model.derivatives) add -fno-tree-ter where the compiler takes
+# it: on their long straight-line functions gcc's register allocation is ~75 % of the compile time,
+# and without temporary-expression replacement it has less to do -- pm_spatial_2arm's
+# forward-dynamics derivatives compile in 11.4 s instead of 15.7 s of CPU and run as fast (16.1 vs
+# 16.2 us), benchmarks/bench_derivatives.py machine, gcc 12.
+DERIVATIVE_EXTRA_FLAGS = ["-fno-tree-ter"]
 _META_FORMAT = 2
 
 
@@ -381,8 +387,28 @@ def build_lock(prefix: str, key: str):
         os.close(fd)  # closing the descriptor releases the lock
 
 
-def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | None = None) -> dict:
-    """Generate, compile, record and load the entry points ``functions`` (CasADi Functions).
+def supported_flags(compiler: list[str], flags: list[str]) -> list[str]:
+    """Those of ``flags`` that ``compiler`` accepts (each tried once per process on a trivial file)."""
+    return [f for f in flags if _accepts(tuple(compiler), f)]
+
+
+@functools.lru_cache(maxsize=32)
+def _accepts(compiler: tuple, flag: str) -> bool:
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp, "probe.c")
+        src.write_text("int ff_probe(void) { return 0; }\n")
+        try:
+            proc = subprocess.run([*compiler, flag, "-Werror", "-c", str(src), "-o", str(Path(tmp, "probe.o"))],
+                                  capture_output=True, text=True)
+        except OSError:
+            return False
+        return proc.returncode == 0
+
+
+def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | None = None,
+                  extra_flags: list[str] = ()) -> dict:
+    """Generate, compile, record and load the entry points ``functions`` (CasADi Functions);
+    ``extra_flags`` are added to each unit's compile command (part of the caller's ``key``).
 
     Raises CompilerError when there is no working C compiler.
     """
@@ -400,7 +426,7 @@ def build_library(functions: dict, prefix: str, key: str, compiler: list[str] | 
                 text += "\n" + integrator_source()
             src.write_text(text)
             obj = tmp / f"{prefix}_{k}.o"
-            jobs.append([*compiler, *OPT_FLAGS, *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
+            jobs.append([*compiler, *OPT_FLAGS, *extra_flags, *COMMON_FLAGS, "-c", str(src), "-o", str(obj)])
         t1 = time.perf_counter()
         _run_parallel(jobs, compiler, tmp)
         _LOG.debug("%s: %d units generated in %.1f s, compiled in %.1f s", prefix, len(units), t1 - t0,

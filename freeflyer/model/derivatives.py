@@ -2,9 +2,9 @@
 
 The functions here are built on the entry points of :func:`freeflyer.model.dynamics.derive_functions`
 (the SX forward dynamics, mass matrix, nonlinear terms and actuator Jacobian): CasADi's
-algorithmic differentiation of that graph, emitted as C by :mod:`freeflyer.model.codegen` into a
-*second* library that is compiled on first use (so a robot that never asks for a derivative pays
-nothing for them at build time).
+algorithmic differentiation of that graph, emitted as C by :mod:`freeflyer.model.codegen`, each
+entry point into a library of its own that is compiled on its first call (so a robot pays at build
+time only for the derivatives it asks for, and nothing when it asks for none).
 
 Tangent space of the configuration
 ----------------------------------
@@ -30,6 +30,8 @@ so its inverse transpose is taken by blocks: ``f_B = T0^T Q_t`` and ``(n_B, tau)
 """
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 
 from freeflyer.model.dynamics import PARAMS_PER_BODY, Layout
@@ -38,7 +40,7 @@ from freeflyer.model.rotations import quat_rate
 __all__ = ["derive_derivatives", "tangent_map", "chart_rate_jacobian", "named_functions",
            "fmu_derivative_functions", "DERIVATIVE_FUNCTIONS"]
 
-# Entry points of the derivative library (what :class:`freeflyer.Robot` calls); each takes the
+# Entry points of the derivative libraries (what :class:`freeflyer.Robot` calls); each takes the
 # mass-property vector p last, like the model library's.
 DERIVATIVE_FUNCTIONS = ("inverse_dynamics", "forward_dynamics_derivatives", "inverse_dynamics_derivatives",
                         "end_effector_jdot_v_<e>")
@@ -78,7 +80,8 @@ def _stack(*mats) -> ca.SX:
     return ca.vertcat(*[ca.vec(ca.densify(m)) for m in mats])
 
 
-def derive_derivatives(symbolic: dict, lay: Layout, n_end_effectors: int, prefix: str = "ff_") -> dict:
+def derive_derivatives(symbolic: dict, lay: Layout, n_end_effectors: int, prefix: str = "ff_",
+                       names=None) -> dict:
     """The derivative entry points of one robot as CasADi Functions (name -> Function).
 
     Parameters
@@ -86,6 +89,9 @@ def derive_derivatives(symbolic: dict, lay: Layout, n_end_effectors: int, prefix
     symbolic : the Functions of :func:`freeflyer.model.dynamics.derive_functions` (SX, p last)
     lay : the robot's :class:`~freeflyer.model.dynamics.Layout`
     n_end_effectors : number of end effectors (one ``end_effector_jdot_v_<e>`` each)
+    names : the entry points to derive (default: all); each is derived on its own, so a
+        robot that asks for one pays for that one only (:class:`freeflyer.Robot` compiles each into
+        its own library on its first call)
 
     Returns
     -------
@@ -105,39 +111,42 @@ def derive_derivatives(symbolic: dict, lay: Layout, n_end_effectors: int, prefix
     q, v, u, a = ca.SX.sym("q", nq), ca.SX.sym("v", nv), ca.SX.sym("u", nu), ca.SX.sym("a", nv)
     p = ca.SX.sym("p", n_p)
     E = tangent_map(q, lay)
-
     def fn(name, ins, out):
         return ca.Function(prefix + name, [*ins, p], [ca.densify(out)], {"cse": True})
 
-    # ---------------------------------------------------------- inverse dynamics
-    H = symbolic["mass_matrix"](q, p)
-    C = symbolic["nonlinear_terms"](q, v, p)
-    J_Q = symbolic["actuator_jacobian"](q, p).T  # (nu, nv): the Function returns dQ/du = J_Q^T
-    Qgen = H @ a + C
-    T0t = J_Q[:nt, :nt]  # T0^T (planar: its 2x2 block, a rotation)
-    A_off = J_Q[:nt, nt:]
-    f_B = T0t @ Qgen[:nt]
-    u_id = ca.vertcat(f_B, Qgen[nt:] - A_off.T @ f_B)
+    def inverse_dynamics():
+        H = symbolic["mass_matrix"](q, p)
+        C = symbolic["nonlinear_terms"](q, v, p)
+        J_Q = symbolic["actuator_jacobian"](q, p).T  # (nu, nv): the Function returns dQ/du = J_Q^T
+        Qgen = H @ a + C
+        T0t = J_Q[:nt, :nt]  # T0^T (planar: its 2x2 block, a rotation)
+        A_off = J_Q[:nt, nt:]
+        f_B = T0t @ Qgen[:nt]
+        return ca.vertcat(f_B, Qgen[nt:] - A_off.T @ f_B)
 
-    # ------------------------------------------------------- forward dynamics
-    acc = symbolic["forward_dynamics"](q, v, u, p)
-    da_dq = ca.jtimes(acc, q, E)
-    da_dv = ca.jacobian(acc, v)
-    da_du = ca.jacobian(acc, u)
-    du_dq = ca.jtimes(u_id, q, E)
-    du_dv = ca.jacobian(u_id, v)
-    du_da = ca.jacobian(u_id, a)
+    def forward_dynamics_derivatives():
+        acc = symbolic["forward_dynamics"](q, v, u, p)
+        return fn("forward_dynamics_derivatives", [q, v, u],
+                  _stack(ca.jtimes(acc, q, E), ca.jacobian(acc, v), ca.jacobian(acc, u)))
 
-    out = {
-        "inverse_dynamics": fn("inverse_dynamics", [q, v, a], u_id),
-        "forward_dynamics_derivatives": fn("forward_dynamics_derivatives", [q, v, u], _stack(da_dq, da_dv, da_du)),
-        "inverse_dynamics_derivatives": fn("inverse_dynamics_derivatives", [q, v, a], _stack(du_dq, du_dv, du_da)),
-    }
-    q_dot = symbolic["configuration_rate"](q, v, p)
-    for e in range(n_end_effectors):
+    def inverse_dynamics_derivatives():
+        u_id = inverse_dynamics()
+        return fn("inverse_dynamics_derivatives", [q, v, a],
+                  _stack(ca.jtimes(u_id, q, E), ca.jacobian(u_id, v), ca.jacobian(u_id, a)))
+
+    def jdot_v(e):
         J = symbolic[f"ee_jacobian_{e}"](q, p)
-        out[f"end_effector_jdot_v_{e}"] = fn(f"end_effector_jdot_v_{e}", [q, v], ca.jtimes(J @ v, q, q_dot))
-    return out
+        return fn(f"end_effector_jdot_v_{e}", [q, v], ca.jtimes(J @ v, q, symbolic["configuration_rate"](q, v, p)))
+
+    builders = {"inverse_dynamics": lambda: fn("inverse_dynamics", [q, v, a], inverse_dynamics()),
+                "forward_dynamics_derivatives": forward_dynamics_derivatives,
+                "inverse_dynamics_derivatives": inverse_dynamics_derivatives,
+                **{f"end_effector_jdot_v_{e}": functools.partial(jdot_v, e) for e in range(n_end_effectors)}}
+    names = list(builders) if names is None else list(names)
+    unknown = sorted(set(names) - set(builders))
+    if unknown:
+        raise ValueError(f"derive_derivatives: names must be among {list(builders)}, got {unknown}")
+    return {name: builders[name]() for name in names}
 
 
 def named_functions(symbolic: dict, lay: Layout, n_bodies: int, derivatives: dict | None = None) -> dict:

@@ -391,11 +391,11 @@ class Robot:
 
     # --------------------------------------------- inverse dynamics, derivatives
     def _deriv(self, name: str):
-        """A derivative entry point bound to this robot's mass properties; the derivative
-        library is built (or loaded from the cache) on the first call of any of them."""
+        """A derivative entry point bound to this robot's mass properties; its library is built
+        (or loaded from the cache) on its first call."""
         fn = self._df.get(name)
         if fn is None:
-            fn = self._df[name] = self._code.derivatives[name].bound(self.parameters)
+            fn = self._df[name] = self._code.derivative(name).bound(self.parameters)
         return fn
 
     def _batch_arrays(self, what: str, *arrays_sizes) -> list[np.ndarray]:
@@ -755,27 +755,45 @@ class _ModelCode:
     def symbolic(self) -> dict:
         return derive_functions(self._desc)
 
-    @cached_property
-    def derivatives(self) -> dict:
-        """The derivative entry points (:mod:`freeflyer.model.derivatives`): a second library,
-        compiled on first use (or interpreted for the casadi backend)."""
+    def derivative(self, name: str):
+        """One derivative entry point (:mod:`freeflyer.model.derivatives`), derived and compiled
+        into a library of its own on its first call (or interpreted for the casadi backend), so a
+        robot pays at build time only for the derivatives it asks for."""
+        hit = self._derivatives.get(name)
+        if hit is not None:
+            return hit
         if self.backend == "compiled":
-            prefix = f"ff_{_c_ident(self._desc.name)}_deriv"
+            prefix = f"ff_{_c_ident(self._desc.name)}_d_{name}"
             key = _geometry_key(self._desc) + "|" + _derivatives_fingerprint()
             raw = codegen.load_library(prefix, key)
-            if raw is not None:
-                return raw
-            with codegen.build_lock(prefix, key):  # another process building it: wait, then load
-                raw = codegen.load_library(prefix, key)
-                return raw if raw is not None else codegen.build_library(self.derivative_functions, prefix, key)
-        return {k: _CasadiCall(f) for k, f in self.derivative_functions.items()}
+            if raw is None:
+                with codegen.build_lock(prefix, key):  # another process building it: wait, then load
+                    raw = codegen.load_library(prefix, key)
+                    if raw is None:
+                        compiler = codegen.find_compiler()
+                        flags = codegen.supported_flags(compiler, codegen.DERIVATIVE_EXTRA_FLAGS)
+                        raw = codegen.build_library(self._derivative_functions([name]), prefix, key, compiler,
+                                                    extra_flags=flags)
+            fn = raw[name]
+        else:
+            fn = _CasadiCall(self._derivative_functions([name])[name])
+        self._derivatives[name] = fn
+        return fn
 
     @cached_property
-    def derivative_functions(self) -> dict:
+    def _derivatives(self) -> dict:
+        return {}
+
+    def _derivative_functions(self, names) -> dict:
         from freeflyer.model import derivatives as deriv
 
         d = self._desc
-        return deriv.derive_derivatives(self.symbolic, Layout(d.planar, d.n_joints), len(d.appendages))
+        return deriv.derive_derivatives(self.symbolic, Layout(d.planar, d.n_joints), len(d.appendages), names=names)
+
+    @cached_property
+    def derivative_functions(self) -> dict:
+        """Every derivative entry point as a CasADi Function."""
+        return self._derivative_functions(None)
 
     @cached_property
     def named(self) -> dict:
@@ -783,7 +801,7 @@ class _ModelCode:
 
         d = self._desc
         return deriv.named_functions(self.symbolic, Layout(d.planar, d.n_joints), 1 + d.n_joints,
-                                     self.derivative_functions)
+                                     self._derivative_functions(["inverse_dynamics"]))
 
 
 def _derivatives_fingerprint() -> str:
