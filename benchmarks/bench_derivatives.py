@@ -143,7 +143,8 @@ def main(argv=None) -> int:
                     help="also these members of the scaling family (default 1x3 2x3 4x7: 9, 12, 34 DOF; 10x7 is 76)")
     ap.add_argument("--cpu", action="store_true", help="time on the thread's CPU clock instead of the wall clock")
     ap.add_argument("--build", nargs="*", metavar="ROBOT",
-                    help="measure the cold build of these robots (default uy_3dof) in a fresh cache, and skip the per-call timings")
+                    help="measure the cold build of these robots (default uy_3dof) in a fresh cache, "
+                         "instead of the per-call timings")
     args = ap.parse_args(argv)
     reps, rounds = (200, 3) if args.quick else (2000, 5)
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (timings under load are upper bounds)")
