@@ -115,27 +115,39 @@ def test_spacecraft_rotation_completes_at_rot_time_fraction(mb1_run, cfg, pm_rob
     assert np.abs(wrap_angle(done.q_theta0 - (heading - np.pi / 2))).max() < 1e-4
     # 5e-4 rad/s: the ZOH transient of the profile's step in acceleration at t_rot, then at rest
     assert np.abs(done.v_theta0).max() < 5e-4
-    assert np.abs(done[done.t > t_rot + 2.0].v_theta0).max() < 1e-6
+    # 2e-6 rad/s: the switch into the capture (the quintic from the home point's desired state, the
+    # hands' offset taken over by the law) stirs the rate at the 1e-6 rad/s level under the hold
+    assert np.abs(done[done.t > t_rot + 2.0].v_theta0).max() < 2e-6
     # the rate on the deceleration segment is a2 (t_rot - t): it vanishes exactly at t_rot
     late = frame[(frame.t > t_rot - 1.0) & (frame.t < t_rot - 0.2)]
     np.testing.assert_allclose(np.abs(late.v_theta0), a2 * (t_rot - late.t), atol=2e-4)
 
 
-def test_tj_full_run_errors_bounded_and_decaying(tj_run):
-    """TJ, Eq. (28), on the whole capture. Its errors are those of springs Kp loaded by the
-    inertial forces of the maneuver (quasi-static: the braked 7 kg arm under the 0.2 m/s^2 chase
-    acceleration, ~1.4 N m on Kp = 80 at ~1 m lever, about 2 cm); the peak is bounded by 2.5 times
-    that estimate, and after t_f, when the spacecraft and the grasp points move uniformly,
-    the errors decay (P&M §IV: TJ errors larger than MB1's but small)."""
+def test_tj_full_run_errors_bounded_and_decaying(tj_run, pm_robot):
+    """TJ, Eq. (28), on the whole capture. In the chase the braked arms' error is measured against
+    the home posture on the spacecraft's *desired* pose (README "The chase in pm_capture"), so it is
+    the spacecraft's own lag behind its plan: TJ has no feedforward, so a PD of stiffness Kp on the
+    system mass M under the plan's acceleration a1 lags by about M |a1| / Kp (69 kg x 0.28 m/s^2 /
+    100 N/m, ~0.2 m); bounded by 1.5 times that. In the capture its errors are those of springs Kp
+    loaded by the inertial forces of the maneuver (~2 cm, bounded by 2.5 times that), and after t_f,
+    when the spacecraft and the grasp points move uniformly, they decay (P&M §IV: TJ errors larger
+    than MB1's but small)."""
     frame = tj_run
-    ee = frame[["ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"]].to_numpy()
-    peak = ee.max()
+    cols = ["ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"]
+    q0 = pm_robot.home_configuration()
+    mass = pm_robot.mass_matrix(q0)[0, 0]
+    kp = float(compose_run(["controller=tj"])["controller"]["kp"]["spacecraft_position"])
+    lag = mass * float(np.linalg.norm(compose_run(["controller=tj"])["planner"]["a1"])) / kp
+    chase = frame[frame.phase == "chase"][cols].to_numpy()
+    assert 1e-3 < chase.max() < 1.5 * lag
+    capture = frame[frame.phase == "capture"][cols].to_numpy()
+    peak = capture.max()
     assert 1e-3 < peak < 0.05
     assert frame.sc_att_err.max() < 0.05
     tail = frame[frame.t >= frame.t.max() - 1.0]
-    assert tail[["ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"]].to_numpy().max() < 0.05 * peak
-    at_tf = frame[np.isclose(frame.t, T_F)][["ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"]].to_numpy().max()
-    assert tail[["ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee"]].to_numpy().max() < 0.3 * at_tf
+    assert tail[cols].to_numpy().max() < 0.05 * peak
+    at_tf = frame[np.isclose(frame.t, T_F)][cols].to_numpy().max()
+    assert tail[cols].to_numpy().max() < 0.3 * at_tf
     assert tail.sc_att_err.max() < 1e-3
 
 

@@ -160,6 +160,29 @@ class ClosedLoopKind(ScenarioKind):
         ``output_groups`` (the group of each output row, :class:`freeflyer.control.protocol.ControllerContext`).
         A plan that cannot be made is a ValueError (``planner: ...``)."""
 
+    @staticmethod
+    def with_brake(controller, scenario, plant, model):
+        """``controller`` with the scenario's joint-space brake on the joints it holds (P&M §IV.1:
+        "a joint-space controller acting as a brake"), as ``scenario.brake`` = (kind, omega_b, zeta)
+        asks; itself when the scenario has none or its kind is ``law`` (the law's own inversion).
+        ``locked`` computes the lock's reaction on ``plant`` (the true dynamics: a mechanical lock),
+        ``pd`` is the joint PD alone, designed on ``model``."""
+        brake = getattr(scenario, "brake", None)
+        if brake is None or brake[0] == "law":
+            return controller
+        from freeflyer.control.brake import BrakedController, JointBrake
+        from freeflyer.control.measurement import EstimatedFeedback
+
+        def braked(law):
+            return BrakedController(law, JointBrake.design(model, *brake[1:]), plant if brake[0] == "locked" else None)
+
+        # An estimator (P&M §III.1) propagates its model under the command the actuators get,
+        # so the brake goes inside it: its torques are part of that command.
+        if isinstance(controller, EstimatedFeedback):
+            controller.inner = braked(controller.inner)
+            return controller
+        return braked(controller)
+
     def run(self, plant, model, make_controller, fmu_path=None):
         from freeflyer.control.protocol import ControllerContext
         from freeflyer.scenarios.closed_loop import run_closed_loop
@@ -169,21 +192,7 @@ class ClosedLoopKind(ScenarioKind):
         control_dt = 1.0 / float(s["control_rate"])
         controller = make_controller(model, ControllerContext(self.scenario_name, tuple(scenario.output_groups),
                                                               control_dt))
-        brake = getattr(scenario, "brake", None)   # (kind, omega_b, zeta): the held joints' brake (P&M §IV.1)
-        if brake is not None and brake[0] != "law":
-            from freeflyer.control.brake import BrakedController, JointBrake
-            from freeflyer.control.measurement import EstimatedFeedback
-
-            def braked(law):
-                return BrakedController(law, JointBrake.design(model, *brake[1:]),
-                                        plant if brake[0] == "locked" else None)
-
-            # An estimator (P&M §III.1) propagates its model under the command the actuators get,
-            # so the brake goes inside it: its torques are part of that command.
-            if isinstance(controller, EstimatedFeedback):
-                controller.inner = braked(controller.inner)
-            else:
-                controller = braked(controller)
+        controller = self.with_brake(controller, scenario, plant, model)
         fmu_plant = None
         if s["plant"] == "fmu":
             if fmu_path is None:

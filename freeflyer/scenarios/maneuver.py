@@ -181,7 +181,9 @@ def build_closed_loop(cfg: Mapping[str, Any], plant, model=None):
         raise ValueError(f"scenario: {kind.scenario_name!r} ({kind.name}) is not a closed-loop (torque-level) scenario")
     scenario = kind.build(plant)
     context = ControllerContext(kind.scenario_name, tuple(scenario.output_groups), 1.0 / float(cfg["sim"]["control_rate"]))
-    return scenario, controller_cls.from_config(plant if model is None else model, cfg["controller"], context)
+    model = plant if model is None else model
+    controller = controller_cls.from_config(model, cfg["controller"], context)
+    return scenario, kind.with_brake(controller, scenario, plant, model)
 
 
 def task_tolerances(cfg: Mapping[str, Any], plant) -> dict[str, float]:
