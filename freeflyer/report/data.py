@@ -9,13 +9,15 @@ where their files are.
 from __future__ import annotations
 
 import json
+import weakref
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["NotInDataset", "PM_NOMINAL", "PM_PAPER_RUN", "PM_T_F", "EXTRA_FILES", "select_run", "runs_matching",
+__all__ = ["NotInDataset", "PM_NOMINAL", "PM_PAPER_RUN", "PM_T_F", "EXTRA_FILES", "index_runs", "select_run",
+           "runs_matching",
            "describe", "robot_for", "configurations", "capture_start", "thrust_magnitude", "joint_columns",
            "run_measures", "monte_carlo_runs", "monte_carlo_table", "load_extras"]
 
@@ -42,27 +44,89 @@ def column(key: str) -> str:
     return key.replace(".", "_")
 
 
-def _mask(df: pd.DataFrame, keys: dict) -> np.ndarray:
+def _mask(df: pd.DataFrame, keys: dict, cache: dict | None = None) -> np.ndarray:
+    """(n,) bool: the rows of ``df`` whose columns equal ``keys``. ``cache`` (a dict kept with
+    the frame, :class:`_RunIndex`) keeps each column's comparison / numeric conversion, which are
+    the same for every selection of the same frame."""
     mask = np.ones(len(df), bool)
     for key, value in keys.items():
         key = key if key in df.columns else column(key)
         if key not in df.columns:
             return np.zeros(len(df), bool)
-        col = df[key]
         if isinstance(value, bool) or isinstance(value, str):
-            mask &= (col == value).fillna(False).to_numpy(bool)
+            ident = ("eq", key, type(value), value)
+            eq = None if cache is None else cache.get(ident)
+            if eq is None:
+                eq = (df[key] == value).fillna(False).to_numpy(bool)
+                if cache is not None:
+                    cache[ident] = eq
+            mask &= eq
         elif isinstance(value, (int, float, np.number)):
-            vals = pd.to_numeric(col, errors="coerce").astype(float).to_numpy()
+            vals = None if cache is None else cache.get(("num", key))
+            if vals is None:
+                vals = pd.to_numeric(df[key], errors="coerce").astype(float).to_numpy()
+                if cache is not None:
+                    cache[("num", key)] = vals
             mask &= np.isclose(vals, float(value), rtol=0.0, atol=1e-12)   # NaN never matches
         else:
             raise TypeError(f"selection key {key}: unsupported value {value!r}")
     return mask
 
 
+class _RunIndex:
+    """The runs of one results frame, found once: each run's row positions (frame order), which
+    rows have a sample time, the status column, and the per-column comparisons of :func:`_mask`.
+
+    Selections through it return exactly what the frame-wide ones do (same rows, order, dtypes,
+    attrs); they only avoid comparing every row of the frame again for every selection."""
+
+    def __init__(self, df: pd.DataFrame):
+        self.frame = weakref.ref(df)   # not a reference: the index goes with the frame
+        codes, uniques = pd.factorize(df["run"], sort=False)
+        self.codes = codes
+        self.names = [str(u) for u in uniques]
+        order = np.argsort(codes, kind="stable")
+        bounds = np.cumsum(np.bincount(codes, minlength=len(self.names)))[:-1]
+        self.positions = dict(zip(self.names, np.split(order, bounds)))   # ascending (frame order)
+        self.has_t = df["t"].notna().to_numpy(bool)
+        self.status = df["status"].to_numpy()
+        self.cache: dict = {}   # _mask's column comparisons; memo of whole-frame results
+
+    def matching(self, keys: dict) -> list[str]:
+        mask = _mask(self.frame(), keys, self.cache)
+        return sorted(self.names[c] for c in np.unique(self.codes[mask]))
+
+
+_INDEXES: dict[int, _RunIndex] = {}
+
+
+def index_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """Index the runs of ``df`` for the rest of its life and return it: :func:`select_run`,
+    :func:`runs_matching` and :func:`monte_carlo_runs` of this very frame then find their rows
+    through an index built once (a report selects runs of the same frame hundreds of times) and
+    return the same frames as without it. ``df`` must not be changed afterwards. A frame
+    without the columns ``run``, ``t``, ``status`` (or with a run without a name) is returned
+    unindexed."""
+    usable = (not df.empty and {"run", "t", "status"} <= set(df.columns) and df["run"].notna().all())
+    if usable and _index_of(df) is None:
+        key = id(df)
+        _INDEXES[key] = _RunIndex(df)
+        weakref.finalize(df, _INDEXES.pop, key, None)
+    return df
+
+
+def _index_of(df) -> _RunIndex | None:
+    idx = _INDEXES.get(id(df))
+    return idx if idx is not None and idx.frame() is df else None
+
+
 def runs_matching(df: pd.DataFrame, keys: dict) -> list[str]:
     """Ids (``run`` column) of the runs whose config values equal ``keys``, sorted."""
     if df.empty:
         return []
+    idx = _index_of(df)
+    if idx is not None:
+        return idx.matching(keys)
     return sorted(df.loc[_mask(df, keys), "run"].unique())
 
 
@@ -77,6 +141,9 @@ def select_run(df: pd.DataFrame, keys: dict, what: str = "") -> pd.DataFrame:
     label = f"{what}: " if what else ""
     if not names:
         raise NotInDataset(f"{label}no run with {describe(keys)}")
+    idx = _index_of(df)
+    if idx is not None:
+        return _select_indexed(idx, names, label)
     sub = df[df["run"].isin(names)]
     with_samples = [n for n in names if sub.loc[sub["run"] == n, "t"].notna().any()]
     if not with_samples:
@@ -87,6 +154,24 @@ def select_run(df: pd.DataFrame, keys: dict, what: str = "") -> pd.DataFrame:
     run = sub[(sub["run"] == name) & sub["t"].notna()].sort_values("t", kind="stable").reset_index(drop=True)
     run.attrs.update(run=name, status=str(run["status"].iloc[0]), message=str(run["message"].iloc[0] or ""))
     return run
+
+
+def _select_indexed(idx: _RunIndex, names: list[str], label: str) -> pd.DataFrame:
+    """:func:`select_run` through the index: the same choice among ``names``, the same frame."""
+    df = idx.frame()
+    with_samples = [n for n in names if idx.has_t[idx.positions[n]].any()]
+    if not with_samples:
+        first = df.iloc[int(min(idx.positions[n][0] for n in names))]
+        raise NotInDataset(f"{label}run {first['run']} ({first['status']}: {first['message']}) has no samples")
+    ok = [n for n in with_samples if idx.status[idx.positions[n][0]] == "ok"]
+    name = (ok or with_samples)[0]
+    run = idx.cache.get(("run", name))
+    if run is None:   # taking the rows out of the frame is most of a selection: once per run
+        pos = idx.positions[name]
+        run = df.take(pos[idx.has_t[pos]]).sort_values("t", kind="stable").reset_index(drop=True)
+        run.attrs.update(run=name, status=str(run["status"].iloc[0]), message=str(run["message"].iloc[0] or ""))
+        idx.cache[("run", name)] = run
+    return run.copy()   # the caller's own frame, as without the index
 
 
 @lru_cache(maxsize=None)
@@ -156,11 +241,25 @@ def monte_carlo_runs(df: pd.DataFrame) -> pd.DataFrame:
     """One row per pm_capture run of the uncertainty study (nominal planner, controllers
     MB1/MB2/TJ): its identity, status and measures (NaN for runs that did not end ok).
     The same (controller, level, seed) in two directories counts once."""
+    idx = _index_of(df)
+    if idx is None:
+        return _monte_carlo_runs(df, None)
+    if "monte_carlo_runs" not in idx.cache:
+        idx.cache["monte_carlo_runs"] = _monte_carlo_runs(df, idx)
+    return idx.cache["monte_carlo_runs"].copy()
+
+
+def _monte_carlo_runs(df: pd.DataFrame, idx: _RunIndex | None) -> pd.DataFrame:
     keys = {"scenario.name": "pm_capture", **PM_NOMINAL}
     rows = []
     seen = set()
-    sub = df[_mask(df, keys)] if not df.empty else df
-    for name, run in (sub.groupby("run", sort=True) if len(sub) else []):
+    if idx is not None:   # the same (run, rows) pairs as the groupby below, without copying the frame first
+        mask = _mask(df, keys, idx.cache)
+        groups = [(n, df.take(idx.positions[n][mask[idx.positions[n]]])) for n in idx.matching(keys)]
+    else:
+        sub = df[_mask(df, keys)] if not df.empty else df
+        groups = sub.groupby("run", sort=True) if len(sub) else []
+    for name, run in groups:
         ident = (str(run["controller_name"].iloc[0]), float(run["uncertainty_level"].iloc[0]),
                  int(run["uncertainty_seed"].iloc[0]))
         if ident[0] not in MC_CONTROLLERS or ident in seen:

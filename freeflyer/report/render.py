@@ -33,7 +33,7 @@ import pandas as pd
 from freeflyer.results.dataset import find_runs, load_results, load_run_table
 from .animation import animate_pm4b
 from .claims import claims as compute_claims
-from .data import NotInDataset, load_extras, monte_carlo_table
+from .data import NotInDataset, index_runs, load_extras, monte_carlo_table
 from .figures import FIGURES, save_figure
 from .io import write_text_atomic
 from .sweep import (MAX_LINES, analyse_sweep, fig_metric, fig_time_series, group_label, grouped_messages,
@@ -469,7 +469,7 @@ def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png",
     runs = scan_runs(root)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")   # incomplete/corrupt runs are listed from scan_runs
-        df = load_results(root, on_error="skip")
+        df = index_runs(load_results(root, on_error="skip"))   # the figures and claims select its runs often
     extras, extra_problems = load_extras(root)
     counts = {}
     if not df.empty:
