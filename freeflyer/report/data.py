@@ -156,6 +156,14 @@ def select_run(df: pd.DataFrame, keys: dict, what: str = "") -> pd.DataFrame:
     return run
 
 
+def _rows(df: pd.DataFrame, pos: np.ndarray) -> pd.DataFrame:
+    """``df.take(pos)`` for ascending positions ``pos``; a slice when they are consecutive (a
+    run's rows are, as :func:`freeflyer.load_results` writes them), which costs no copy."""
+    if len(pos) and pos[-1] - pos[0] + 1 == len(pos):
+        return df.iloc[int(pos[0]):int(pos[-1]) + 1]
+    return df.take(pos)
+
+
 def _select_indexed(idx: _RunIndex, names: list[str], label: str) -> pd.DataFrame:
     """:func:`select_run` through the index: the same choice among ``names``, the same frame."""
     df = idx.frame()
@@ -168,7 +176,10 @@ def _select_indexed(idx: _RunIndex, names: list[str], label: str) -> pd.DataFram
     run = idx.cache.get(("run", name))
     if run is None:   # taking the rows out of the frame is most of a selection: once per run
         pos = idx.positions[name]
-        run = df.take(pos[idx.has_t[pos]]).sort_values("t", kind="stable").reset_index(drop=True)
+        run = _rows(df, pos[idx.has_t[pos]])
+        if not run["t"].is_monotonic_increasing:   # a stable sort of sorted times changes nothing
+            run = run.sort_values("t", kind="stable")
+        run = run.reset_index(drop=True)
         run.attrs.update(run=name, status=str(run["status"].iloc[0]), message=str(run["message"].iloc[0] or ""))
         idx.cache[("run", name)] = run
     return run.copy()   # the caller's own frame, as without the index
@@ -255,7 +266,7 @@ def _monte_carlo_runs(df: pd.DataFrame, idx: _RunIndex | None) -> pd.DataFrame:
     seen = set()
     if idx is not None:   # the same (run, rows) pairs as the groupby below, without copying the frame first
         mask = _mask(df, keys, idx.cache)
-        groups = [(n, df.take(idx.positions[n][mask[idx.positions[n]]])) for n in idx.matching(keys)]
+        groups = [(n, _rows(df, idx.positions[n][mask[idx.positions[n]]])) for n in idx.matching(keys)]
     else:
         sub = df[_mask(df, keys)] if not df.empty else df
         groups = sub.groupby("run", sort=True) if len(sub) else []
