@@ -6,10 +6,12 @@ figures and the real short runs are in test_report.py).
   percentile is not the median (and not the 0.95th).
 * A figure's representative run (:func:`select_run`) is an ok run whenever one of the matching
   runs ended ok, whatever the names and the order; otherwise the first by name with samples.
+* The index of a frame's runs (:func:`index_runs`, what the report uses) selects the same frames.
 """
 from __future__ import annotations
 
 import itertools
+import re
 
 import numpy as np
 import pandas as pd
@@ -105,3 +107,46 @@ def test_papers_figures_leave_out_a_robot_of_ones_own():
     with pytest.raises(NotInDataset, match="my_servicer"):
         robot_for(run)
     assert robot_for(pd.DataFrame({"run": ["abc"], "robot_name": ["uy_3dof"]})).description.name == "uy_3dof"
+
+
+@pytest.mark.parametrize("trial", range(6))
+def test_indexed_selection_returns_the_same_frames(trial):
+    """:func:`index_runs` only changes how the rows are found: on frames whose runs are
+    interleaved or contiguous, with times out of order, runs without samples, the same settings
+    in two folders and mixed statuses, every selection (select_run, runs_matching,
+    monte_carlo_runs) equals the frame-wide one (values, dtypes, order, attrs), also when asked twice."""
+    from freeflyer.report.data import index_runs, monte_carlo_runs, runs_matching
+
+    rng = np.random.default_rng(100 + trial)
+    parts = []
+    for ctrl, seed in itertools.product(("mb1", "tj"), range(3)):
+        for copy in range(int(rng.integers(1, 3))):   # the same settings in one or two folders
+            keys = {"scenario.name": "pm_capture", "robot.name": "pm_planar_3arm", "controller.name": ctrl,
+                    "uncertainty.level": 0.1, "uncertainty.seed": seed, **PM_NOMINAL}
+            status = str(rng.choice(["ok", "ok", "failed"]))
+            run = _samples(f"{ctrl}-{seed}-{copy}", keys, status, rng.lognormal(-6, 1), 1.0, rng.lognormal(0, 0.5),
+                           n=int(rng.integers(3, 9)))
+            if rng.random() < 0.3:
+                run = run.iloc[rng.permutation(len(run))]   # times out of order
+            if rng.random() < 0.2:
+                run = run.iloc[:1].assign(t=np.nan)   # a run without samples
+            parts.append(run)
+    df = pd.concat(parts, ignore_index=True)
+    if trial % 2:
+        df = df.iloc[rng.permutation(len(df))].reset_index(drop=True)   # runs interleaved
+    fast = index_runs(df.copy())
+    selections = [{"controller.name": c, "uncertainty.seed": s} for c in ("mb1", "tj", "mb2") for s in range(4)]
+    for _ in range(2):
+        for keys in selections + [{"scenario.name": "pm_capture"}, {"uncertainty.level": 0.2}]:
+            assert runs_matching(fast, keys) == runs_matching(df, keys)
+            try:
+                want = select_run(df, keys, "x")
+            except NotInDataset as exc:
+                with pytest.raises(NotInDataset, match=f"^{re.escape(str(exc))}$"):
+                    select_run(fast, keys, "x")
+                continue
+            got = select_run(fast, keys, "x")
+            pd.testing.assert_frame_equal(got, want, check_exact=True)
+            assert got.attrs == want.attrs
+            got["t"] = -1.0   # the caller's own frame: changing it changes no later selection
+        pd.testing.assert_frame_equal(monte_carlo_runs(fast), monte_carlo_runs(df), check_exact=True)
