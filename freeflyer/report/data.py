@@ -4,7 +4,9 @@ files of the results root. No plotting here.
 
 Runs are selected by their config values (``{"scenario.name": "pm_capture", "uncertainty.level": 0.1}``:
 the parameter columns ``scenario_name``, ``uncertainty_level`` ... of the run records), never by
-where their files are.
+where their files are. A report indexes its frame once (:func:`index_runs`): the figures and
+claims select runs of it hundreds of times, and the index gives the same frames without comparing
+every row again each time.
 """
 from __future__ import annotations
 
