@@ -16,6 +16,11 @@ scenario:
   v0: [0.01, 0.01, 0.0]          # m/s, §IV.2
   omega0: 0.001                  # rad/s, §IV.2
   target_omega: [0.01, 0.0, 0.02]  # rad/s, inertial: the tumble of pm_spatial_capture
+  # P&M §IV.1's joint-space brake, as pm_capture (its comment gives the kinds): the arms locked at home
+  # during the chase (the paper's arms are "kept fixed at their home positions"; the lock's reaction from
+  # the plant's dynamics plus a 20 rad/s, damping 1 joint PD for what the 100 Hz hold lets drift), the
+  # capture quintic starting from the home point's desired state. law: the pre-issue-17 coupled hold.
+  brake: {kind: locked, bandwidth: 20.0, damping: 1.0}
   params:   # the spatial capture's own settings (freeflyer.scenarios.kinds.SpatialCapture)
     hand_orientation: true       # the hands' orientation is an output (6 joints per arm in task space)
     # The grasp frame, fixed on the target: the hand's home frame at the planned final attitude,

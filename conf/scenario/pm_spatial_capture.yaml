@@ -17,5 +17,10 @@ scenario:
   v0: [0.01, 0.01, 0.0]          # m/s, spacecraft initial velocity, spacecraft frame (x, y of §IV.2)
   omega0: 0.001                  # rad/s, spacecraft initial rate about its z axis (§IV.2)
   target_omega: [0.01, 0.0, 0.02]  # rad/s, inertial: the target's tumble
+  # P&M §IV.1's joint-space brake, as pm_capture (its comment gives the kinds): the arms locked at home
+  # during the chase (the paper's arms are "kept fixed at their home positions"; the lock's reaction from
+  # the plant's dynamics plus a 20 rad/s, damping 1 joint PD for what the 100 Hz hold lets drift), the
+  # capture quintic starting from the home point's desired state. law: the pre-issue-17 coupled hold.
+  brake: {kind: locked, bandwidth: 20.0, damping: 1.0}
 planner:
   a1: [0.2, 0.2, 0.2]            # m/s^2, §IV.2's in-plane value on all three axes

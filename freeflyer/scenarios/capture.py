@@ -20,7 +20,7 @@ import numpy as np
 from freeflyer.control.common import OutputSelection, Reference, wrap_angle
 from freeflyer.planning.chase import PlanningError, QuinticSegment, first_time_in_reach, plan_chase
 
-__all__ = ["CaptureSettings", "CaptureScenario", "SpatialCaptureSettings", "SpatialCaptureScenario"]
+__all__ = ["CaptureSettings", "CaptureScenario", "SpatialCaptureSettings", "SpatialCaptureScenario", "carried_point"]
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,26 @@ def _output_groups(robot, arms, pointing, pointing_rows: int) -> tuple[str, ...]
 def _rot2(a):
     c, s = np.cos(a), np.sin(a)
     return np.array([[c, -s], [s, c]])
+
+
+def _cross(w, r):
+    """``w x r``: planar (``w`` a scalar rate about the normal, ``r`` (2,)) or spatial (both (3,))."""
+    if np.ndim(w) == 0:
+        return float(w) * np.array([-r[1], r[0]])
+    return np.cross(w, r)
+
+
+def carried_point(pos, vel, acc, R, omega, alpha, r_B):
+    """Position, velocity, acceleration (inertial) of a point fixed at ``r_B`` (body frame) on a body
+    whose CM moves at ``pos, vel, acc`` with attitude ``R``, inertial rate ``omega`` and angular
+    acceleration ``alpha``: ``p + R r_B``, ``v + omega x r``, ``a + alpha x r + omega x (omega x r)``
+    (``r = R r_B``). Planar: (2,) vectors, ``R`` (2, 2), scalar rates; spatial: (3,), (3, 3), (3,).
+    Where a braked end effector's home posture puts it on the spacecraft's *desired* motion: the
+    desired position of a braked hand (P&M Fig. 7a's chase) and the start of its capture quintic
+    (position, velocity and acceleration continuous, §IV.1)."""
+    r = np.asarray(R) @ np.asarray(r_B, float)
+    wr = _cross(omega, r)
+    return pos + r, vel + wr, acc + _cross(alpha, r) + _cross(omega, wr)
 
 
 class CaptureScenario:
@@ -169,9 +189,7 @@ class CaptureScenario:
         and where its capture quintic starts (position, velocity and acceleration continuous, §IV.1)."""
         pos, vel, acc = self.plan.evaluate(t - self.plan_t0)
         th, w, a = self.plan.evaluate_rotation(t - self.plan_t0)
-        r = _rot2(th) @ self._ee_home_B[arm]
-        perp = np.array([-r[1], r[0]])   # d/dtheta of T0(theta) r_B
-        return pos + r, vel + w * perp, acc + a * perp - w ** 2 * r
+        return carried_point(pos, vel, acc, _rot2(th), w, a, self._ee_home_B[arm])
 
     def _maybe_replan(self, t, q, v):
         """Replan the chase when the measured target leaves its predicted path by more than
@@ -339,6 +357,9 @@ class SpatialCaptureSettings:
     pointing: tuple = ("antenna",)         # 2-joint appendages holding their boresight inertially; others braked
     hand_orientation: bool = False         # True: each hand's orientation is an output too (arms of >= 6 joints)
     grasp_rpy_deg: tuple = (0.0, 0.0, 0.0)  # deg, the grasp frame from the hand's home frame (roll, pitch, yaw)
+    brake: str = "law"                     # what holds a joint at home (freeflyer.control.brake.BRAKE_KINDS)
+    brake_bandwidth: float = 20.0          # rad/s, the brake PD's natural frequency
+    brake_damping: float = 1.0             # -, the brake PD's damping ratio
 
 
 def _S0_and_rate(delta, delta_dot):
@@ -463,6 +484,7 @@ class SpatialCaptureScenario:
             except PlanningError as exc:
                 raise PlanningError(f"{arm} can never reach its grasp point: {exc}") from None
         self.replans: list[float] = []
+        self.brake = (s.brake, s.brake_bandwidth, s.brake_damping)   # BrakedController (scenarios.kind)
         self.orientation_segments: dict[str, QuinticSegment] = {}
         self._ee_home_R_B = {a: self.T00.T @ poses0[ee][1] for a, ee in self._ee_of.items()}
         if s.hand_orientation:
@@ -496,13 +518,14 @@ class SpatialCaptureScenario:
             return out
         seg = self.orientation_segments.get(arm)
         if seg is None:
+            # from the home frame's desired motion at the switch (angles, rates, accelerations
+            # continuous, §IV.1, as the position's quintic); the measured hand only picks the branch
             r = self.robot
             rows = r.task_row_index[f"{self._ee_of[arm]}_orientation"]
-            d0 = r.task_rows_euler(r.configuration_to_euler(q))[rows]
-            w0 = (r.task_jacobian_velocity(q) @ v)[rows]      # omega_E in the hand frame (Eq. 29)
-            d0, dd0, _ = euler_motion(r.end_effector_poses(q)[self._ee_of[arm]][1], w0, np.zeros(3), d0)
+            near = r.task_rows_euler(r.configuration_to_euler(q))[rows]
+            d0, dd0, ddd0 = euler_motion(*self.home_frame(arm, t), near)
             df, ddf, dddf = euler_motion(*self.grasp_orientation(arm, self.s.t_f), d0)
-            seg = QuinticSegment(d0, dd0, np.zeros(3), df, ddf, dddf, t, max(self.s.t_f, t + 1e-3))
+            seg = QuinticSegment(d0, dd0, ddd0, df, ddf, dddf, t, max(self.s.t_f, t + 1e-3))
             self.orientation_segments[arm] = seg
         return seg.evaluate(t)
 
@@ -542,6 +565,25 @@ class SpatialCaptureScenario:
 
     def phase_of(self, t) -> str:
         return "capture" if any(t >= ts for ts in self.t_switch.values()) else "chase"
+
+    def home_point(self, arm, t):
+        """Position, velocity, acceleration (each (3,), inertial) of ``arm``'s end effector in its home
+        posture on the spacecraft's *desired* motion (:func:`carried_point`): a braked hand's desired
+        position and where its capture quintic starts (as :meth:`CaptureScenario.home_point`)."""
+        pos, vel, acc = self.plan.evaluate(t)
+        _, w, a = self.plan.rotation.evaluate(t)
+        R = self.plan.attitude(t)
+        k = R[:, 2]          # the fixed body z axis of the planned turn, inertial
+        return carried_point(pos, vel, acc, R, k * float(w), k * float(a), self._ee_home_B[arm])
+
+    def home_frame(self, arm, t):
+        """Rotation (3, 3, hand to inertial), body rate and body acceleration (hand frame, (3,) each)
+        of ``arm``'s hand frame in its home posture on the spacecraft's desired attitude
+        ``T0(t) R_home``: the rate ``R_home^T k theta_dot`` about the turn's fixed body axis ``k``."""
+        _, w, a = self.plan.rotation.evaluate(t)
+        Rh = self._ee_home_R_B[arm]
+        k = Rh.T @ np.array([0.0, 0.0, 1.0])
+        return self.plan.attitude(t) @ Rh, k * float(w), k * float(a)
 
     # --------------------------------------------------------------- reference
     def desired_attitude(self, t):
@@ -621,31 +663,27 @@ class SpatialCaptureScenario:
             return self.grasp_point(arm, t)
         seg = self.segments.get(arm)
         if seg is None:
-            r = self.robot
-            rows = r.task_row_index[f"{self._ee_of[arm]}_position"]
-            p0 = r.task_rows_euler(r.configuration_to_euler(q))[rows]
-            v0 = (r.task_jacobian_velocity(q) @ v)[rows]
+            # from the home point's desired state at the switch, as pm_capture (CaptureScenario._segment)
+            p0, v0, a0 = self.home_point(arm, t)
             pf, vf, af = self.grasp_point(arm, self.s.t_f)
-            seg = QuinticSegment(p0, v0, np.zeros(3), pf, vf, af, t, max(self.s.t_f, t + 1e-3))
+            seg = QuinticSegment(p0, v0, a0, pf, vf, af, t, max(self.s.t_f, t + 1e-3))
             self.segments[arm] = seg
         return seg.evaluate(t)
 
     # ----------------------------------------------------------------- samples
     def sample(self, t, q, v, plant):
         """Columns as pm_capture: ``ee_pos_err_<ee>`` (m; arms: to their reference, braked arms to
-        their home-joint position; the antenna tip to where its held pointing puts it), ``sc_att_err``
+        the home posture on the spacecraft's desired pose, :meth:`home_point`; the antenna tip to where its held pointing puts it), ``sc_att_err``
         (rad), ``target_x/y/z`` (m); and ``pointing_err_<antenna>`` (rad). With ``hand_orientation``
         also ``ee_att_err_<ee>`` (rad) per capturing arm: the angle between the hand's frame and its
-        reference (the quintic, then the grasp frame; braked: its home frame carried with the
-        spacecraft)."""
+        reference (the quintic, then the grasp frame; braked: its home frame on the spacecraft's
+        desired attitude, :meth:`home_frame`)."""
         from freeflyer.model.rotations import np_euler_to_matrix, np_quat_to_matrix
 
         _, _, _, quat, _, _ = self.desired_attitude(t)
         R_err = np_quat_to_matrix(quat).T @ np_quat_to_matrix(q[3:7])
         out = {"sc_att_err": float(np.arccos(np.clip((np.trace(R_err) - 1) / 2, -1.0, 1.0)))}
         poses = plant.end_effector_poses(q)
-        p_sc = plant.body_poses(q)[plant.body_names[0]][0]
-        T0 = np_quat_to_matrix(q[3:7])
         for app in plant.description.appendages:
             ee = self._ee_of[app.name]
             if app.name in self.s.capture_arms and (app.name in self.segments or t >= self.s.t_f):
@@ -666,10 +704,10 @@ class SpatialCaptureScenario:
                 out[f"pointing_err_{app.name}"] = ang
                 # the dish tip's displacement about the tilt joint for that boresight error (chord)
                 out[f"ee_pos_err_{ee}"] = 2.0 * float(np.linalg.norm(app.links[-1].r - app.links[-1].l)) * np.sin(0.5 * ang)
-            else:  # braked at home: the home position relative to the spacecraft, carried with it
-                out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(p_sc + T0 @ self._ee_home_B[app.name] - poses[ee][0]))
+            else:  # held at home: the home posture on the spacecraft's desired pose (P&M Fig. 7a's chase)
+                out[f"ee_pos_err_{ee}"] = float(np.linalg.norm(self.home_point(app.name, t)[0] - poses[ee][0]))
                 if self.s.hand_orientation and app.name in self.s.capture_arms:
-                    out[f"ee_att_err_{ee}"] = rotation_angle(T0 @ self._ee_home_R_B[app.name], poses[ee][1])
+                    out[f"ee_att_err_{ee}"] = rotation_angle(self.home_frame(app.name, t)[0], poses[ee][1])
         p = self.target_position(t)
         out["target_x"], out["target_y"], out["target_z"] = (float(c) for c in p)
         return out

@@ -144,6 +144,7 @@ class _Capture(ClosedLoopKind):
         self.arms = _names(sc.get("arms"), "scenario.arms")
         self.pointing = _names(sc.get("pointing"), "scenario.pointing")
         _validate_planner(self.cfg["planner"], dim)
+        _validate_brake(sc.get("brake"))
 
     #: joints a capturing arm needs (the hand's position; :class:`SpatialCapture` with
     #: ``scenario.params.hand_orientation``: 6, its position and orientation)
@@ -189,7 +190,6 @@ class PlanarCapture(_Capture):
                              f"planar; got {sc['target_omega']!r}); leave it null")
         if sc.get("target_dv") is not None:
             numbers(sc["target_dv"], "scenario.target_dv", 2, "velocity components (m/s)")
-        _validate_brake(sc.get("brake"))
         if sc.get("target_dv_time") is not None:
             positive(sc["target_dv_time"], "scenario.target_dv_time", allow_zero=True)
             if sc.get("target_dv") is None:
@@ -225,9 +225,6 @@ class SpatialCapture(_Capture):
         sc = self.settings
         if sc.get("target_omega") is not None:
             numbers(sc["target_omega"], "scenario.target_omega", 3, "rate components (rad/s, inertial)")
-        if (sc.get("brake") or {}).get("kind") is not None:
-            raise ValueError("scenario.brake.kind: the spatial capture holds its arms by the task-space law's joint "
-                             f"rows (the brake of its own is pm_capture's); leave it null (got {sc['brake']['kind']!r})")
         for key in ("target_dv", "target_dv_time"):
             if sc.get(key) is not None:
                 raise ValueError(f"scenario.{key}: the spatial capture does not model a change of the target's "
@@ -268,7 +265,7 @@ class SpatialCapture(_Capture):
             rot_time_fraction=float(p["rot_time_fraction"]), standoff=float(p["standoff"]),
             grasp_half_width=float(p["grasp_half_width"]), reach_margin=float(p["reach_margin"]),
             capture_arms=arms, pointing=pointing, hand_orientation=self.hand_orientation,
-            grasp_rpy_deg=self.grasp_rpy_deg)
+            grasp_rpy_deg=self.grasp_rpy_deg, **_brake_settings(sc.get("brake")))
         return self._plan(SpatialCaptureScenario, plant, settings)
 
 
