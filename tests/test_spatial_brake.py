@@ -86,13 +86,17 @@ def test_spatial_hand_orientation_quintic_starts_at_the_home_frames_desired_stat
     robot, sc = _scenario([SIX_DOF, "controller=mb1"])
     q, v = sc.initial_state()
     arm = "arm1"
+    h = 1e-5
+    for t in (0.5, 5.0):   # the turn's acceleration and coast (it ends at rot_time_fraction t_f, before the switch)
+        R, w, wd = sc.home_frame(arm, t)
+        Rp, Rm = sc.home_frame(arm, t + h)[0], sc.home_frame(arm, t - h)[0]
+        W = R.T @ (Rp - Rm) / (2 * h)
+        np.testing.assert_allclose([W[2, 1], W[0, 2], W[1, 0]], w, atol=1e-8)
+        np.testing.assert_allclose((sc.home_frame(arm, t + h)[1] - sc.home_frame(arm, t - h)[1]) / (2 * h), wd,
+                                   atol=1e-6)
+        assert np.linalg.norm(w) > 1e-3
     ts = sc.t_switch[arm]
     R, w, wd = sc.home_frame(arm, ts)
-    h = 1e-5
-    Rp, Rm = sc.home_frame(arm, ts + h)[0], sc.home_frame(arm, ts - h)[0]
-    W = R.T @ (Rp - Rm) / (2 * h)
-    np.testing.assert_allclose([W[2, 1], W[0, 2], W[1, 0]], w, atol=1e-8)
-    np.testing.assert_allclose((sc.home_frame(arm, ts + h)[1] - sc.home_frame(arm, ts - h)[1]) / (2 * h), wd, atol=1e-6)
     sel, ref, _ = sc.reference(ts, q, v)
     rows = [k for k, lab in enumerate(sel.labels) if lab in (f"{arm}_alpha", f"{arm}_beta", f"{arm}_gamma")]
     assert len(rows) == 3
@@ -100,7 +104,6 @@ def test_spatial_hand_orientation_quintic_starts_at_the_home_frames_desired_stat
     np.testing.assert_allclose(ref.y[rows], d, atol=1e-12)
     np.testing.assert_allclose(ref.y_dot[rows], dd, atol=1e-12)
     np.testing.assert_allclose(ref.y_ddot[rows], ddd, atol=1e-12)
-    assert np.linalg.norm(w) > 1e-3      # the hand turns with the spacecraft at the switch: not a rest start
 
 
 def test_braked_chase_error_is_measured_on_the_desired_pose():
