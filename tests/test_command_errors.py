@@ -211,7 +211,7 @@ def test_string_settings_are_the_text_typed(tmp_path):
     (["paper", "claim_seeds=-1"], "claim_seeds: must be an integer >= 0"),
     (["run", "scenario.brake.kind=lock"], "scenario.brake.kind: must be one of locked, pd, law or null"),
     (["run", "scenario.brake.bandwidth=0"], "scenario.brake.bandwidth: must be > 0"),
-    (["run", "scenario=pm_spatial_capture", "scenario.brake.kind=pd"], "scenario.brake.kind: the spatial capture"),
+    (["run", "scenario=pm_spatial_capture", "scenario.brake.kind=lock"], "scenario.brake.kind: must be one of locked"),
     (["paper", "table1_spatial_arms=[0]"], "table1_spatial_arms: a list of arm counts >= 1"),
     (["paper", "table1_arms=[]"], "table1_arms: a list of arm counts >= 1"),
     (["paper", "workers=0"], "workers: must be an integer >= 1"),
