@@ -716,9 +716,9 @@ def _pm_spatial_exact(df, extras):
                                             np.nanmax(_arr(run, "ee_pos_err_arm2_ee"))))
         m[f"{c}_capture_start_s"] = capture_start(run)
     holds = all(m[f"{c}_peak_ee_err_m"] <= 1e-4 for c in ("mb1", "mb2"))
-    return m, holds, None if holds else ("The capture's quintic starts with zero acceleration while the "
-                                         "end effector is accelerating with the spacecraft; the jump shows under "
-                                         "the 100 Hz zero-order hold.")
+    return m, holds, None if holds else ("The braked hands' chase error is the spacecraft's pose error on its "
+                                         "desired motion (as Fig. 7a); it comes from the plan's acceleration steps "
+                                         "under the 100 Hz zero-order hold.")
 
 
 def _pm_spatial_tj_vs_mb1(df, extras):
@@ -731,8 +731,10 @@ def _pm_spatial_tj_vs_mb1(df, extras):
     holds = _about(med, 40.0)
     return m, holds, None if holds else (
         f"In 3-D TJ's error is {med:.3g}× MB1's (median over {len(pairs)} seeds, quartiles {m['ratio_q1']:.3g}–"
-        f"{m['ratio_q3']:.3g}): MB1's error follows the model-error draw, and our out-of-plane gains and target are "
-        "not the paper's (it shows the planar robot only).")
+        f"{m['ratio_q3']:.3g}): TJ's peak (median {m['tj_peak_median_m']:.3g} m) is its chase error -- no model, the "
+        "spacecraft lags the plan's acceleration segments and the locked arms are carried with it (the chase error "
+        "is against the home posture on the desired pose, as Fig. 7a) -- while MB1's follows the model-error draw; "
+        "our out-of-plane gains and target are not the paper's (it shows the planar robot only).")
 
 
 def _pm_spatial_6dof_exact(df, extras):
@@ -1005,7 +1007,9 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("pm_spatial_tj_vs_mb1", "P&M", "In 3-D too, with 10 % model error TJ's peak end-effector error is about "
           "40 times MB1's.", "“about forty times larger” (shown in the paper for the planar robot)",
           "Rule: holds if the median over ≥ 10 seeds of TJ / MB1 peak arm-1 EE error on pm_spatial_capture (10 % model "
-          "error) is 40 ± 25 % (30 … 50, as Fig. 7a); quartiles reported.", _pm_spatial_tj_vs_mb1),
+          "error) is 40 ± 25 % (30 … 50, as Fig. 7a); quartiles reported. As Fig. 7a, the arms are locked at home "
+          "in the chase (scenario.brake) and the chase error is against the home posture on the desired pose.",
+          _pm_spatial_tj_vs_mb1),
     Claim("pm_spatial_6dof_exact_tracking", "P&M", "With six-DOF arms (6n+6 outputs, Eq. 20/29) and accurately "
           "known dynamic properties, MB1 (Euler angles δ_E) and MB2 (Euler parameters, Eq. 37 per end effector) "
           "track each end effector's position and orientation: pm_spatial_6dof, two-hand capture of a tumbling "
