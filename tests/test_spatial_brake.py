@@ -21,14 +21,14 @@ def locked_chase():
     cfg = compose_run([SPATIAL, "controller=mb1", "uncertainty.level=0.1", "uncertainty.seed=0", "sim.t_final=3.0"])
     assert cfg["scenario"]["brake"]["kind"] == "locked"
     frame, info = run_maneuver(cfg)
-    return frame, info
+    return frame, info, cfg
 
 
 def test_locked_brake_keeps_the_spatial_arms_at_home(locked_chase):
     """Every arm joint within 1e-6 rad of home through the chase, model error or not (the lock is the
     plant's reaction; bound as tests/test_brake.py's planar one: the reaction is computed once per 10 ms
     hold, the PD removes the drift; 1e-6 rad is ~1 um at the arms' reach)."""
-    frame, _ = locked_chase
+    frame = locked_chase[0]
     assert set(frame.phase) == {"chase"}
     cols = [c for c in frame.columns if c.startswith("q_arm")]
     assert len(cols) == 6
@@ -41,10 +41,17 @@ def test_braked_hand_chase_error_is_the_spacecraft_pose_error(locked_chase):
     locked, each hand's error is what the spacecraft's pose error carries it by -- nonzero under 10 %
     model error (the actual-pose definition would give ~0), and no larger than position error plus
     attitude error times the hand's distance from the spacecraft CM."""
-    frame, _ = locked_chase
-    for ee in ("arm1_ee", "arm2_ee"):
+    frame, _, cfg = locked_chase
+    robot = freeflyer.load_robot(cfg["robot"]["name"])
+    sc = scenario_kind(cfg).build(robot)
+    qcols = [f"q_{n}" for n in robot.coordinate_names]
+    e_pos = np.array([np.linalg.norm(robot.body_poses(q)[robot.body_names[0]][0] - sc.plan.evaluate(t)[0])
+                      for t, q in zip(frame.t, frame[qcols].to_numpy())])
+    for arm, ee in (("arm1", "arm1_ee"), ("arm2", "arm2_ee")):
         err = frame[f"ee_pos_err_{ee}"].to_numpy()
+        reach = np.linalg.norm(sc._ee_home_B[arm])
         assert err.max() > 1e-5, err.max()
+        assert np.all(err <= e_pos + frame.sc_att_err.to_numpy() * reach + 1e-6)
 
 
 def _scenario(overrides):
