@@ -36,6 +36,25 @@ def test_locked_brake_keeps_the_spatial_arms_at_home(locked_chase):
     assert np.abs(q - q[0]).max() < 1e-6, np.abs(q - q[0]).max()
 
 
+@pytest.fixture(scope="module")
+def law_chase():
+    """The same chase with brake kind ``law``: the task-space law's joint rows hold the arms."""
+    frame, _ = run_maneuver(compose_run([SPATIAL, "controller=mb1", "uncertainty.level=0.1", "uncertainty.seed=0",
+                                         "sim.t_final=3.0", "scenario.brake.kind=law"]))
+    return frame
+
+
+def _deflection(frame):
+    q = frame[[c for c in frame.columns if c.startswith("q_arm")]].to_numpy()
+    return float(np.abs(q - q[0]).max())
+
+
+def test_spatial_brake_holds_better_than_the_coupled_inversion(locked_chase, law_chase):
+    """With 10 % wrong masses the law's model-based inversion lets the spacecraft's acceleration deflect
+    the arms (~6e-4 rad): at least 100x the locked brake's (as tests/test_brake.py's planar case)."""
+    assert _deflection(law_chase) > 100 * _deflection(locked_chase[0])
+
+
 def test_braked_hand_chase_error_is_the_spacecraft_pose_error(locked_chase):
     """Chase error against the home posture on the spacecraft's *desired* pose (Fig. 7a): with the arms
     locked, each hand's error is what the spacecraft's pose error carries it by -- nonzero under 10 %
