@@ -122,7 +122,8 @@ def _brake_settings(brake) -> dict:
 
 
 class _Capture(ClosedLoopKind):
-    """Chase and capture of a drifting target with two arms, P&M §IV (planar or spatial)."""
+    """Chase and capture of a drifting target with two arms, P&M §IV (planar or spatial); both take
+    ``scenario.brake`` (the joint-space brake of §IV.1, :data:`freeflyer.control.brake.BRAKE_KINDS`)."""
 
     name = "capture"
     task_ends_at_t_f = True
