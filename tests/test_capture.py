@@ -195,7 +195,8 @@ def test_planar_mb2_almost_identical_to_mb1():
 def test_spatial_capture_exact_model_tracks(controller):
     """pm_spatial_capture (pm_spatial_2arm, 14 outputs) with an exact model: both arms switch to
     task space and reach their grasp points on the tumbling target; peak EE error <= 1e-4 m
-    (1e-4: the jump of the commanded acceleration where a quintic starts, under the 100 Hz hold)."""
+    (1e-4: the braked hands' chase error is the spacecraft's pose error on its desired motion, from the
+    plan's acceleration steps under the 100 Hz hold, 6.8e-5 m; the quintic starts continuous in acceleration)."""
     frame, info = run_maneuver(_cfg(["scenario=pm_spatial_capture", f"controller={controller}", "sim.t_final=15"]))
     assert info["status"] == "ok", info
     assert set(info["capture_start"]) == {"arm1", "arm2"} and max(info["capture_start"].values()) < 12.0
