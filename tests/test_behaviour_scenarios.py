@@ -19,9 +19,10 @@ def _chord(radius, angle):
 def test_capture_error_columns_are_the_geometric_deviations(capture, pm_robot):
     """At t = 0, home posture: a joint turned by d moves the end point beyond it on a circle
     about the joint, a chord 2 r sin(d / 2), r from the link geometry (Table II: arm links 1 m,
-    antenna 0.5 m). The column compares with the home posture at the same *system* CM, so the
-    spacecraft shifts by the arm's share of the mass (< 5 %); only that error is reported.
-    A spacecraft attitude off by d is reported as d."""
+    antenna 0.5 m). The columns compare with the home posture on the spacecraft's *desired* pose
+    (the chase, README "The chase in pm_capture"); the coordinates hold the *system* CM, so the
+    spacecraft shifts by the moved links' share of the mass (< 10 % of the chord), and every other end
+    point is reported off by exactly that shift. A spacecraft attitude off by d is reported as d."""
     q0, v0 = capture.initial_state()
     out = capture.sample(0.0, q0, v0, pm_robot)
     for col in ("sc_att_err", "ee_pos_err_arm1_ee", "ee_pos_err_arm2_ee", "ee_pos_err_antenna_tip"):
@@ -36,8 +37,11 @@ def test_capture_error_columns_are_the_geometric_deviations(capture, pm_robot):
             shoulder = pm_robot.body_poses(q0)["arm2_link1"][0]
             radius = np.linalg.norm(pm_robot.end_effector_poses(q0)[ee][0] - shoulder)
         assert out[f"ee_pos_err_{ee}"] == pytest.approx(_chord(radius, 0.1), rel=0.05), name
+        sc = pm_robot.body_names[0]
+        shift = float(np.linalg.norm(pm_robot.body_poses(q)[sc][0][:2] - pm_robot.body_poses(q0)[sc][0][:2]))
+        assert 0.0 < shift < 0.1 * _chord(radius, 0.1), name
         others = [c for c in out if c.startswith("ee_pos_err_") and c != f"ee_pos_err_{ee}"]
-        assert all(out[c] == pytest.approx(0.0, abs=1e-12) for c in others), name
+        assert all(out[c] == pytest.approx(shift, rel=1e-9, abs=1e-12) for c in others), (name, shift, out)
     q = q0.copy()
     q[2] += 0.02
     assert capture.sample(0.0, q, v0, pm_robot)["sc_att_err"] == pytest.approx(0.02, abs=1e-12)

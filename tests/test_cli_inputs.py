@@ -229,18 +229,14 @@ def test_run_that_misses_its_task_says_so():
     assert info["status"] == "ok" and frame.ee_pos_err_arm1_ee.iloc[-1] < 0.1
 
 
-def test_slew_tolerance_separates_mb1_from_mb2_at_the_singularity():
-    """P&M Fig. 2: MB2 ends the slew on its final attitude (ok). MB1 stops at the Euler-angle
-    singularity -- failed, S0 named, within 0.25 s of the beta = 90 deg crossing at 4.75 s -- so it
-    is never judged by the tolerance (a failed run stays failed whatever its last error). The
-    tolerance itself, on MB2's samples: a final error above it is missed (NaN too), within it ok."""
+def test_slew_tolerance_judges_the_final_attitude_and_a_failed_run_stays_failed():
+    """P&M Fig. 2's slew: MB2 ends on its final attitude (ok). The tolerance, on MB2's samples: a
+    final error above it is missed (NaN too), within it ok. A run that failed (a controller's
+    computational failure) stays failed whatever its last error. (MB1 through the singularity with
+    nothing imposed: tests/test_mb1_singularity.py.)"""
     cfg2 = compose_run(["scenario=pm_3d_singularity", "controller=mb2"])
     f2, mb2 = run_maneuver(cfg2)
-    f1, mb1 = run_maneuver(compose_run(["scenario=pm_3d_singularity", "controller=mb1"]))
     assert mb2["status"] == "ok" and f2.sc_att_err.iloc[-1] <= SLEW_TOLERANCE_RAD
-    assert mb1["status"] == "failed" and "S0" in mb1["message"], mb1
-    t_stop = float(re.match(r"t = ([0-9.]+) s: ", mb1["message"]).group(1))
-    assert abs(t_stop - 4.75) <= 0.25 and f1.t.iloc[-1] <= t_stop
     plant = __import__("freeflyer").load_robot("pm_spatial_2arm")
     assert task_tolerances(cfg2, plant) == {"sc_att_err": SLEW_TOLERANCE_RAD}
     for final, status in ((0.999 * SLEW_TOLERANCE_RAD, "ok"), (1.001 * SLEW_TOLERANCE_RAD, "missed"),
@@ -250,9 +246,12 @@ def test_slew_tolerance_separates_mb1_from_mb2_at_the_singularity():
         judged = _with_task_outcome(dict(mb2), frame, task_tolerances(cfg2, plant))
         assert judged["status"] == status, (final, judged)
         assert status == "ok" or "final sc_att_err" in judged["message"]
-    failed_far_off = f1.copy()
-    failed_far_off.loc[failed_far_off.index[-1], "sc_att_err"] = 1.0
-    assert _with_task_outcome(dict(mb1), failed_far_off, task_tolerances(cfg2, plant))["status"] == "failed"
+    failed = dict(mb2, status="failed", message="t = 4.750 s: MB1: S0(delta) of Eq. (15) is singular")
+    for final in (0.5 * SLEW_TOLERANCE_RAD, 1.0):
+        frame = f2.copy()
+        frame.loc[frame.index[-1], "sc_att_err"] = final
+        judged = _with_task_outcome(dict(failed), frame, task_tolerances(cfg2, plant))
+        assert judged["status"] == "failed" and judged["message"] == failed["message"]
 
 
 # --------------------------------------------------------------------------- worker cleanup

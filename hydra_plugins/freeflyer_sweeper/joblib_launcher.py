@@ -14,8 +14,9 @@ the YAML files in the worker (~0.1-0.3 s a job, as long as a short run's simulat
   composed by Hydra from the files. The result is the config Hydra composes (tested against
   ``load_sweep_config``), so records, run ids, statuses and reruns are unchanged.
 """
-from __future__ import annotations
-
+# No ``from __future__ import annotations`` here: Hydra's plugin scan executes this module without
+# entering it in sys.modules, and a dataclass with postponed (string) annotations then fails, as
+# dataclasses looks its module up there (seen in tab completion).
 import copy
 import logging
 import math
