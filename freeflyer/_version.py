@@ -33,14 +33,17 @@ def _checkout_root() -> Path | None:
 @functools.lru_cache(maxsize=1)
 def git_commit() -> str:
     """40-hex commit of the running code: ``git rev-parse HEAD`` of the checkout, with
-    ``-dirty`` when tracked files differ from it; in a wheel, the commit recorded at build time;
+    ``-dirty`` when tracked files outside ``reports/`` (committed outputs) differ from it; in a wheel, the commit recorded at build time;
     ``"unknown"`` when neither is known."""
     root = _checkout_root()
     if root is not None:
         try:
             head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=root,
                                   timeout=5).stdout.strip()
-            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+            # reports/ holds committed outputs (the paper's report, which freeflyer paper rewrites
+            # while it runs): a change there is not a change of the code that runs
+            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                    ":(exclude)reports"], capture_output=True,
                                    text=True, cwd=root, timeout=5).stdout.strip()
             if head:
                 return head + ("-dirty" if dirty else "")
