@@ -176,13 +176,13 @@ def run_all(jobs: list[list[str]], runs_dir: Path, workers: int) -> dict[str, in
     return counts
 
 
-def _stamp(out_dir: Path, runs_dir: Path, command: str) -> None:
+def _stamp(out_dir: Path, runs_dir: Path, command: str, generated: str = "") -> None:
     """``out_dir/STAMP``: the commit and the command line (with its overrides) of this report."""
     from hydra.core.hydra_config import HydraConfig
 
     from freeflyer.report.stamp import stamp_report
 
-    stamp_report(out_dir, runs_dir, " ".join(["freeflyer", command, *HydraConfig.get().overrides.task]))
+    stamp_report(out_dir, runs_dir, " ".join(["freeflyer", command, *HydraConfig.get().overrides.task]), generated)
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="paper")
@@ -254,8 +254,8 @@ def _main(cfg: DictConfig) -> None:
     except ImportError:
         print("report: freeflyer.report is not available", file=sys.stderr)
     else:
-        render_report(runs_dir, out_dir)
-        _stamp(out_dir, runs_dir, "paper")
+        rendered = render_report(runs_dir, out_dir)
+        _stamp(out_dir, runs_dir, "paper", rendered.generated)
         print(f"report: {out_dir / 'index.html'}")
     print(f"main job done in {time.perf_counter() - t_start:.0f} s")
     if failed_checks:

@@ -53,13 +53,13 @@ def check_config(cfg: DictConfig, *, choices=None, sweeping: bool = False) -> No
     check_settings(cfg)
 
 
-def _stamp(out: Path, results: Path) -> None:
+def _stamp(out: Path, results: Path, generated: str = "") -> None:
     """``out/STAMP``: the commit and the command line (with its overrides) of this report."""
     from hydra.core.hydra_config import HydraConfig
 
     from freeflyer.report.stamp import stamp_report
 
-    stamp_report(out, results, " ".join(["freeflyer", "report", *HydraConfig.get().overrides.task]))
+    stamp_report(out, results, " ".join(["freeflyer", "report", *HydraConfig.get().overrides.task]), generated)
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="report")
@@ -88,7 +88,7 @@ def _main(cfg: DictConfig) -> None:
     if problems and not skip:
         sys.exit(2)
     res = render_report(results, out, gif_frames=frames)
-    _stamp(out, results)
+    _stamp(out, results, res.generated)
     held = sum(1 for c in res.claims if c["holds"])
     judged = sum(1 for c in res.claims if c["holds"] is not None)
     print(f"report: {res.index} ({len(res.figures)} figures, {len(res.missing)} not in this dataset; "

@@ -50,3 +50,14 @@ def test_write_stamp_records_this_code_and_the_command(tmp_path):
     assert data["runs_commits"] == f"{'a' * 40} {'b' * 40}"
     assert data["note"] == "it's a test"
     assert not [p for p in path.parent.iterdir() if p.name != STAMP_FILE]  # no temporary left behind
+
+
+def test_stamp_states_the_reports_own_generation_time(tmp_path):
+    """STAMP says the time report.md states (RenderResult.generated), not the moment it is written."""
+    from freeflyer.report.stamp import stamp_report
+
+    when = "2026-01-02T03:04:05+00:00"
+    stamp_report(tmp_path, tmp_path / "no-results", "freeflyer report results=R out=O", generated=when)
+    assert read_stamp(tmp_path)["generated"] == when
+    stamp_report(tmp_path, tmp_path / "no-results", "freeflyer report results=R out=O")
+    assert read_stamp(tmp_path)["generated"] != when

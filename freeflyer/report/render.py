@@ -58,6 +58,7 @@ class RenderResult:
     runs: list[dict] = field(default_factory=list)
     sweep_figures: list[str] = field(default_factory=list)   # figures of the sweep itself (any results folder)
     sweep: object = None   # the SweepAnalysis (freeflyer.report.sweep) the sweep figures show
+    generated: str = ""    # ISO time the report states it was generated (its STAMP says the same)
 
 
 def _jsonable(x):
@@ -542,6 +543,7 @@ def render_report(results_dir, out_dir, *, gif_frames: int = 48, formats=("png",
                messages=grouped_messages(pd.DataFrame(runs, columns=["run", "status", "message"])))
     write_text_atomic(out / "index.html", _html(ctx))
     write_text_atomic(out / "report.md", _markdown(ctx))
+    result.generated = generated
     return result
 
 

@@ -17,7 +17,8 @@ STAMP_FILE = "STAMP"
 _FIELDS = ("report_commit", "command", "version", "generated", "runs_commits", "note")
 
 
-def write_stamp(out_dir, command: str, runs_commits: Iterable[str] = (), note: str = "") -> Path:
+def write_stamp(out_dir, command: str, runs_commits: Iterable[str] = (), note: str = "",
+                generated: str = "") -> Path:
     """Write ``out_dir/STAMP`` (``key: value`` lines, YAML-readable) atomically.
 
     Parameters
@@ -26,12 +27,13 @@ def write_stamp(out_dir, command: str, runs_commits: Iterable[str] = (), note: s
     command : the command line that produced the report, e.g. ``freeflyer paper``
     runs_commits : git commits of the runs the report was made from (their run records say)
     note : optional free text (one line)
+    generated : ISO time the report states it was generated (default: now)
     """
     from freeflyer._version import __version__, git_commit
     from freeflyer.results.writer import atomic_path
 
     fields = {"report_commit": git_commit(), "command": command, "version": __version__,
-              "generated": _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
+              "generated": generated or _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
               "runs_commits": " ".join(sorted(set(runs_commits))) or "unknown", "note": note}
     text = "".join(f"{key}: {_quoted(fields[key])}\n" for key in _FIELDS if fields[key] or key != "note")
     path = Path(out_dir) / STAMP_FILE
@@ -41,15 +43,16 @@ def write_stamp(out_dir, command: str, runs_commits: Iterable[str] = (), note: s
     return path
 
 
-def stamp_report(out_dir, results_dir, command: str) -> Path:
-    """:func:`write_stamp` with the commits of the runs in ``results_dir`` (its run table)."""
+def stamp_report(out_dir, results_dir, command: str, generated: str = "") -> Path:
+    """:func:`write_stamp` with the commits of the runs in ``results_dir`` (its run table) and the
+    report's own generation time (``RenderResult.generated``), so STAMP and report.md agree."""
     from freeflyer.results.dataset import load_run_table
 
     try:
         commits = [c for c in load_run_table(results_dir)["git_commit"].dropna().astype(str) if c]
     except Exception:  # noqa: BLE001 -- the stamp is provenance: say unknown rather than fail the report
         commits = []
-    return write_stamp(out_dir, command, commits)
+    return write_stamp(out_dir, command, commits, generated=generated)
 
 
 def read_stamp(out_dir) -> dict[str, str]:
