@@ -602,6 +602,15 @@ def _table1_ops(extras):
     return rows
 
 
+def _table1_families(rows):
+    """(family, its rows sorted by N, the N) of every robot family with at least two sizes
+    (fewer cannot give a growth exponent)."""
+    for fam in sorted({r["family"] for r in rows}):
+        R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
+        if len(R) >= 2:
+            yield fam, R, [r["N"] for r in R]
+
+
 def _fit(N, y):
     return float(np.polyfit(np.log(np.asarray(N, float)), np.log(np.asarray(y, float)), 1)[0])
 
@@ -609,11 +618,7 @@ def _fit(N, y):
 def _pm_table1(df, extras):
     rows = _table1_ops(extras)
     m, holds, off = {}, True, []
-    for fam in sorted({r["family"] for r in rows}):
-        R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
-        N = [r["N"] for r in R]
-        if len(N) < 2:
-            continue
+    for fam, R, N in _table1_families(rows):
         m[f"{fam}_N"] = N
         for k in ("mul", "add"):
             for c in ("tj", "mb1"):
@@ -652,11 +657,7 @@ def _pm_table1(df, extras):
 def _pm_table1_step(df, extras):
     rows = _table1_ops(extras)
     m, holds = {}, True
-    for fam in sorted({r["family"] for r in rows}):
-        R = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["N"])
-        N = [r["N"] for r in R]
-        if len(N) < 2:
-            continue
+    for fam, R, N in _table1_families(rows):
         m[f"{fam}_N"] = N
         for k in ("mul", "add"):
             ratio = [r[f"step_mb1_{k}"] / r[f"step_tj_{k}"] for r in R]
